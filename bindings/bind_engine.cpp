@@ -87,7 +87,11 @@ void bind_engine(py::module_& m) {
         .value("dense", JacobianKind::dense)
         .value("band", JacobianKind::band)
         .value("reduced", JacobianKind::reduced);
-    py::enum_<Method>(m, "IntegrationMethod").value("bdf", Method::bdf).value("adams", Method::adams);
+    py::enum_<Method>(m, "IntegrationMethod")
+        .value("bdf", Method::bdf)
+        .value("adams", Method::adams)
+        .value("exact", Method::exact)
+        .value("automatic", Method::automatic);
 
     py::class_<SimulationOptions>(m, "SimulationOptions")
         .def(py::init<>())

@@ -81,7 +81,11 @@ def test_engine_errors_and_cancel():
     with pytest.raises(cs.InvalidParameterError, match="^jacobian"):
         simulate_partitioned(system, FixedSine(1e-3, 10, 0.1), top=1, jacobian="sparse")
     with pytest.raises(cs.SolverError, match="CV_TOO_MUCH_WORK.*t = "):
+        simulate_partitioned(system, FixedSine(1e-3, 10, 0.1), top=1, max_steps=5, method="bdf")
+    with pytest.raises(cs.SolverError, match="exact integrator: too much work.*t = "):
         simulate_partitioned(system, FixedSine(1e-3, 10, 0.1), top=1, max_steps=5)
+    with pytest.raises(cs.InvalidParameterError, match="^method"):
+        simulate_partitioned(system, FixedSine(1e-3, 10, 0.1), top=1, method="rk4")
     with pytest.raises(cs.InvalidParameterError, match="^K_fp"):
         partitioned_system(M_ff=[[1.0]], K_ff=[[1.0]], K_fp=[[1.0, 2.0, 3.0]], K_pp=np.eye(2))
     with pytest.raises(cs.InvalidParameterError, match="^M_ff"):

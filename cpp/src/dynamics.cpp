@@ -270,26 +270,6 @@ void check_flag(int flag, const char* call, const Engine& e, double t) {
                       std::to_string(t) + " s" + (e.last_error.empty() ? "" : " (" + e.last_error + ")"));
 }
 
-void validate_options(const SimulationOptions& o, Eigen::Index n) {
-    if (!std::isfinite(o.rtol) || o.rtol <= 0.0 || o.rtol >= 1.0) throw InvalidParameter("rtol", "must be in (0, 1)");
-    if (!std::isfinite(o.atol_displacement) || o.atol_displacement < 0.0)
-        throw InvalidParameter("atol_displacement", "must be >= 0 (0 = automatic)");
-    if (!std::isfinite(o.atol_velocity) || o.atol_velocity < 0.0)
-        throw InvalidParameter("atol_velocity", "must be >= 0 (0 = automatic)");
-    if (!std::isfinite(o.sample_rate) || o.sample_rate <= 0.0) throw InvalidParameter("sample_rate", "must be > 0 Hz");
-    if (!std::isfinite(o.duration) || o.duration < 0.0) throw InvalidParameter("duration", "must be >= 0 s (0 = that of the drives)");
-    if (o.max_order < 0 || o.max_order > 12) throw InvalidParameter("max_order", "must be in 0..12 (0 = default)");
-    if (o.method == Method::bdf && o.max_order > 5) throw InvalidParameter("max_order", "must be <= 5 for BDF");
-    if (!std::isfinite(o.max_step) || o.max_step < 0.0) throw InvalidParameter("max_step", "must be >= 0 s (0 = none)");
-    if (o.max_steps <= 0) throw InvalidParameter("max_steps", "must be > 0");
-    if (o.initial_displacement.size() != 0 && o.initial_displacement.size() != n)
-        throw InvalidParameter("initial_displacement", "must be empty or have one entry per free DOF");
-    if (o.initial_velocity.size() != 0 && o.initial_velocity.size() != n)
-        throw InvalidParameter("initial_velocity", "must be empty or have one entry per free DOF");
-    if (!o.initial_displacement.allFinite() || !o.initial_velocity.allFinite())
-        throw InvalidParameter("initial_displacement", "must be finite");
-}
-
 }  // namespace
 
 SimulationOutput simulate(PartitionedSystem system, const std::vector<Drive>& drives,
@@ -301,17 +281,16 @@ SimulationOutput simulate(PartitionedSystem system, const std::vector<Drive>& dr
     e.m = system.prescribed_count();
     e.N = 2 * e.n;
     const Eigen::Index n = e.n, m = e.m, N = e.N;
-    validate_options(options, n);
+    detail::validate_options(options, n);
     detail::validate_contacts(contacts, n, m);
-    double duration = options.duration;
-    for (std::size_t d = 0; d < drives.size(); ++d) {
-        const std::string name = "drives[" + std::to_string(d) + "]";
-        if (!drives[d].motion) throw InvalidParameter(name + ".motion", "must be set");
-        if (drives[d].shape.size() != m) throw InvalidParameter(name + ".shape", "must have one entry per prescribed DOF");
-        if (!drives[d].shape.allFinite()) throw InvalidParameter(name + ".shape", "must be finite");
-        if (options.duration == 0.0) duration = std::max(duration, drives[d].motion->duration());
+    const double duration = detail::simulation_duration(drives, m, options);
+    if (options.method == Method::exact || options.method == Method::automatic) {
+        try {
+            return detail::simulate_exact(system, drives, contacts, options, duration);
+        } catch (const detail::NotDiagonalizable&) {
+            if (options.method == Method::exact) throw;  // automatic: fall back to CVODE BDF
+        }
     }
-    if (!(duration > 0.0)) throw InvalidParameter("duration", "must be > 0 s when there are no drives");
 
     // --- precompute M^-1 times everything the right-hand side needs
     Eigen::LLT<Eigen::MatrixXd> mass(system.M_ff);
@@ -377,19 +356,10 @@ SimulationOutput simulate(PartitionedSystem system, const std::vector<Drive>& dr
     e.jacobian.setZero(N, N);
 
     // --- start state
-    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(m), v0p = Eigen::VectorXd::Zero(m);
     e.motion_at(0.0);
-    for (Eigen::Index d = 0; d < nd; ++d) x0 += drives[d].shape * e.s(d), v0p += drives[d].shape * e.ds(d);
-    Eigen::VectorXd q0, v0;
-    e.active.assign(contacts.size(), 0);
-    if (options.initial_displacement.size() == 0 && options.initial_velocity.size() == 0) {
-        detail::StaticState st = detail::static_state(system, x0, v0p, contacts);
-        q0 = st.q, v0 = st.v, e.active = st.active;
-    } else {
-        q0 = options.initial_displacement.size() ? options.initial_displacement : Eigen::VectorXd::Zero(n);
-        v0 = options.initial_velocity.size() ? options.initial_velocity : Eigen::VectorXd::Zero(n);
-        for (Eigen::Index c = 0; c < nc; ++c) e.active[c] = detail::gap_value(contacts[c], q0, x0) < 0.0;
-    }
+    detail::StartState start = detail::start_state(system, drives, contacts, options);
+    const Eigen::VectorXd &q0 = start.q, &v0 = start.v;
+    e.active = start.active;
 
     // --- tolerances
     double f_ref = 1.0;
@@ -415,7 +385,7 @@ SimulationOutput simulate(PartitionedSystem system, const std::vector<Drive>& dr
         y[2 * i] = q0(i), y[2 * i + 1] = v0(i);
         at[2 * i] = atol_q, at[2 * i + 1] = atol_v;
     }
-    run.mem = CVodeCreate(options.method == Method::bdf ? CV_BDF : CV_ADAMS, run.ctx);
+    run.mem = CVodeCreate(options.method == Method::adams ? CV_ADAMS : CV_BDF, run.ctx);
     if (!run.mem) throw SolverError("CVodeCreate failed");
     CVodeSetErrHandlerFn(run.mem, error_handler, &e);
     check_flag(CVodeInit(run.mem, rhs_callback, 0.0, run.y), "CVodeInit", e, 0.0);
@@ -463,13 +433,8 @@ SimulationOutput simulate(PartitionedSystem system, const std::vector<Drive>& dr
     apply_settings();
 
     // --- output buffers
-    const Eigen::Index samples = static_cast<Eigen::Index>(std::floor(duration * options.sample_rate * (1.0 + 1e-12))) + 1;
-    SimulationOutput out;
-    out.t = Eigen::VectorXd::LinSpaced(samples, 0.0, static_cast<double>(samples - 1) / options.sample_rate);
-    out.prescribed.resize(samples, m);
-    out.reactions.resize(samples, m);
-    out.frequency.resize(samples);
-    if (options.store_states) out.states.resize(samples, n), out.velocities.resize(samples, n);
+    SimulationOutput out = detail::output_buffers(duration, options, n, m);
+    const Eigen::Index samples = out.t.size();
     out.stats.jacobian = e.solver == JacobianKind::band      ? "band(" + std::to_string(e.mu) + "," + std::to_string(e.ml) + ")"
                          : e.solver == JacobianKind::reduced ? "reduced"
                                                              : "dense";
@@ -559,13 +524,7 @@ SimulationOutput simulate(PartitionedSystem system, const std::vector<Drive>& dr
         record(next_sample, N_VGetArrayPointer(run.work));
         ++next_sample;
     }
-    if (next_sample < samples) {  // rounding left the last sample a hair beyond the end: drop it
-        out.t.conservativeResize(next_sample);
-        out.prescribed.conservativeResize(next_sample, m);
-        out.reactions.conservativeResize(next_sample, m);
-        out.frequency.conservativeResize(next_sample);
-        if (options.store_states) out.states.conservativeResize(next_sample, n), out.velocities.conservativeResize(next_sample, n);
-    }
+    detail::keep_samples(out, next_sample);  // rounding may leave the last sample a hair beyond the end
     add_stats(run.mem, out.stats);
     if (e.solver == JacobianKind::reduced) {
         out.stats.linear_setups = e.factorizations;

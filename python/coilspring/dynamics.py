@@ -62,9 +62,11 @@ def _options(rtol, atol, atol_velocity, sample_rate, duration, jacobian, method,
     if jacobian not in kinds:
         raise InvalidParameterError(f"jacobian: must be 'auto', 'reduced', 'dense' or 'band', got {jacobian!r}")
     o.jacobian = kinds[jacobian]
-    if method not in ("bdf", "adams"):
-        raise InvalidParameterError(f"method: must be 'bdf' or 'adams', got {method!r}")
-    o.method = getattr(_core.IntegrationMethod, method)
+    methods = {"auto": _core.IntegrationMethod.automatic, "exact": _core.IntegrationMethod.exact,
+               "bdf": _core.IntegrationMethod.bdf, "adams": _core.IntegrationMethod.adams}
+    if method not in methods:
+        raise InvalidParameterError(f"method: must be 'auto', 'exact', 'bdf' or 'adams', got {method!r}")
+    o.method = methods[method]
     o.max_order = int(max_order)
     o.max_step = float(max_step)
     o.max_steps = int(max_steps)
@@ -80,12 +82,15 @@ def simulate_partitioned(system: _core.PartitionedSystem, excitation: Optional[E
                          bottom: Optional[int] = None, shape=None, contacts: Sequence[_core.GapContact] = (),
                          sample_rate: float = 2000.0, rtol: float = 1e-6, atol: Optional[float] = None,
                          atol_velocity: Optional[float] = None, duration: Optional[float] = None,
-                         jacobian: str = "auto", method: str = "bdf", max_order: int = 0, max_step: float = 0.0,
+                         jacobian: str = "auto", method: str = "auto", max_order: int = 0, max_step: float = 0.0,
                          max_steps: int = 50_000_000, store_states: bool = False, initial_displacement=None,
                          initial_velocity=None, progress=None) -> SimulationResult:
     """Integrates the system with the top prescribed DOF driven by ``excitation``.
 
     shape: how the excitation moves the prescribed DOFs (default: 1 at ``top``, 0 elsewhere).
+    method: "auto" (default: "exact" where every contact state has a well-conditioned modal
+    basis, else "bdf"), "exact" (exact propagation between contact events; only the drive is
+    interpolated, to rtol), "bdf" or "adams" (CVODE; jacobian picks its Newton solver).
     progress(fraction, stage) is called about 100 times; return False (or Ctrl-C) to stop.
     """
     m = system.prescribed_count

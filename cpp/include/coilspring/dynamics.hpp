@@ -8,8 +8,8 @@
 // with the symmetric blocks X_pf = X_fp^T. Prescribed motion is a sum of drives
 // x_p(t) = sum_j shape_j s_j(t), each s_j from an Excitation.
 //
-// simulate() integrates it with CVODE (BDF by default) and an analytic Jacobian, dense or
-// banded, with penalty contacts whose gaps are CVODE root functions (every closing and
+// simulate() integrates it either exactly between contact events (Method::exact) or with CVODE
+// (BDF, the default, or Adams) and an analytic Jacobian, dense or banded, with penalty contacts whose gaps are CVODE root functions (every closing and
 // opening is located, logged and the integrator restarts there). harmonic_stiffness()
 // condenses the harmonic dynamic stiffness on the prescribed DOFs.
 // The engine is generic: models (chain, beam, flexible) build a PartitionedSystem and
@@ -133,7 +133,14 @@ struct Drive {
 //  dense / band: CVODE's own 2n x 2n LU of the analytic Jacobian (band for chains).
 // automatic: band when the Jacobian is banded and n > 200, otherwise reduced.
 enum class JacobianKind { automatic, dense, band, reduced };
-enum class Method { bdf, adams };
+// exact: between contact events the system is linear and time-invariant, so the state is
+// propagated exactly in its (complex) modal basis; only the drive signals are approximated,
+// by a degree-5 polynomial per step whose error is held below rtol x their scale (steps of the
+// output interval, halved where needed). Contact events are located by Newton iteration on the
+// exact solution. Needs a diagonalizable system matrix in every contact state (not a free
+// body, no critically damped mode); otherwise it throws SolverError.
+// automatic: exact where it applies, otherwise CVODE BDF. docs/chain.md, "Engine".
+enum class Method { bdf, adams, exact, automatic };
 
 struct SimulationOptions {
     double rtol = 1e-6;

@@ -1,0 +1,698 @@
+// Exact integration of a PartitionedSystem between contact events (Method::exact).
+//
+// With the set of closed contacts fixed, y = [q; v] obeys y' = A y + b(t) with
+//   A = [[0, I], [-M^-1 K_A, -M^-1 C]],  K_A = K + sum_closed k a a^T,
+// and b linear in the drive signals (s_d, s_d', s_d'') and a constant (closed gaps' gap0).
+// In the eigenbasis A = V Lambda V^-1 each mode obeys z_j' = lambda_j z_j + G_j . u(t), which is
+// solved exactly over a step once u is replaced by its degree-5 interpolant on Chebyshev-Lobatto
+// nodes (phi functions, phi_functions.hpp). The only approximation is that interpolant; its error,
+// checked at one extra point per step, is held below 0.1 x rtol x each signal's scale. Steps are
+// the output interval divided by a power of two, so every sample is a step end. Conjugate mode
+// pairs are propagated once: y = Re sum_j w_j V_j z_j with w = 2 for a pair, 1 for a real mode.
+// A contact whose gap changes sign over a step (or whose Hermite cubic dips through zero inside
+// it) is located by safeguarded Newton iteration on the exact solution; the state then changes
+// basis to the new contact set's (cached) modes and the step is finished from the event.
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "coilspring/dynamics.hpp"
+#include "coilspring/errors.hpp"
+#include "dynamics_internal.hpp"
+#include "phi_functions.hpp"
+
+namespace coilspring::detail {
+namespace {
+
+using cplx = std::complex<double>;
+constexpr int kDegree = 5;               // interpolation degree of the drive signals per step
+constexpr int kNodes = kDegree + 1;
+constexpr double kTwoPi = 6.283185307179586476925;
+constexpr double kMaxCondition = 1e8;   // eigenvector basis condition number accepted
+constexpr double kErrorShare = 0.1;      // interpolation error allowed per step, x rtol x scale
+
+// Chebyshev-Lobatto nodes on [0, 1], node values -> monomial coefficients in sigma = r / h, and
+// the check point where the node polynomial prod (sigma - node) is largest.
+struct Interpolation {
+    std::array<double, kNodes> node{};
+    Eigen::Matrix<double, kNodes, kNodes> to_monomial;
+    std::array<double, kNodes> check_power{};
+    double check = 0.0;
+
+    Interpolation() {
+        Eigen::Matrix<double, kNodes, kNodes> vandermonde;
+        for (int l = 0; l < kNodes; ++l) {
+            node[l] = 0.5 * (1.0 - std::cos(M_PI * l / kDegree));
+            for (int i = 0; i < kNodes; ++i) vandermonde(l, i) = std::pow(node[l], i);
+        }
+        to_monomial = vandermonde.inverse();
+        double best = 0.0;
+        for (int k = 1; k < 4000; ++k) {
+            const double s = k / 4000.0;
+            double w = 1.0;
+            for (double x : node) w *= s - x;
+            if (std::abs(w) > best) best = std::abs(w), check = s;
+        }
+        for (int i = 0; i < kNodes; ++i) check_power[i] = std::pow(check, i);
+    }
+};
+const Interpolation& interpolation() {
+    static const Interpolation I;
+    return I;
+}
+
+// A drive signal that forces the free DOFs: order 0, 1, 2 = s_d, s_d', s_d''.
+struct Signal {
+    int drive = 0, order = 0;
+    double tolerance = 0.0;      // allowed interpolation error
+    Eigen::VectorXd force;       // on the free DOFs per unit signal, contacts excluded
+};
+
+// Exact propagation over one step length h for one contact set.
+struct StepWeights {
+    Eigen::VectorXcd decay;      // e^{lambda h}
+    Eigen::MatrixXcd forcing;    // kept x (kNodes x signals): h i! phi_{i+1}(lambda h) G_j,sig
+    Eigen::VectorXcd constant;   // h phi_1(lambda h) g0_j
+};
+
+// The modal form of the system for one set of closed contacts.
+struct ContactState {
+    Eigen::VectorXcd lambda;                 // kept modes (one of each conjugate pair)
+    Eigen::MatrixXcd Vq, Vv;                 // n x kept, weighted: q = Re(Vq z), v = Re(Vv z)
+    Eigen::MatrixXcd Vinv;                   // kept x 2n: z = Vinv [q; v]
+    Eigen::MatrixXcd G;                      // kept x signals
+    Eigen::VectorXcd g0;                     // kept: constant forcing
+    Eigen::MatrixXcd Rz;                     // m x kept: reactions from the modes
+    Eigen::MatrixXd Ru;                      // m x 3 drives: from s_d, s_d', s_d''
+    Eigen::VectorXd R0;                      // m: constant
+    Eigen::MatrixXcd gaps;                   // 2 contacts x kept: gap (row 2c) and its rate (2c + 1)
+    Eigen::MatrixXd gaps_real;               // the same acting on z as interleaved (re, im) reals
+    std::map<int, StepWeights> grid_steps;   // by substeps per output interval
+};
+
+// One step's interpolant of the signals.
+struct StepForcing {
+    double t0 = 0.0, h = 0.0;
+    Eigen::VectorXd coeff;                   // kNodes x signals monomial coefficients, (i, sig) -> i*ns + sig
+    double error_ratio = 0.0;                // worst |interpolant - signal| / tolerance at the check point
+};
+
+class ExactIntegrator {
+public:
+    ExactIntegrator(const PartitionedSystem& system, const std::vector<Drive>& drives,
+                    const std::vector<GapContact>& contacts, const SimulationOptions& options, double duration)
+        : sys_(system), drives_(drives), contacts_(contacts), options_(options), duration_(duration),
+          n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
+          nc_(static_cast<int>(contacts.size())), mass_(system.M_ff) {
+        if (mass_.info() != Eigen::Success) throw InvalidParameter("M_ff", "must be symmetric positive definite");
+        motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
+        ap_shape_.setZero(nc_, nd_);
+        for (int c = 0; c < nc_; ++c)
+            for (int d = 0; d < nd_; ++d)
+                if (contacts_[c].a_prescribed.size()) ap_shape_(c, d) = contacts_[c].a_prescribed.dot(drives_[d].shape);
+        make_signals();
+    }
+
+    SimulationOutput run();
+
+private:
+    void make_signals();
+    ContactState& state_for(const std::vector<char>& active);
+    void build(ContactState& cs, const std::vector<char>& active);
+    StepWeights weights(const ContactState& cs, double h);
+    void motion_at(double t, std::vector<MotionSample>& out);
+    const StepForcing& forcing(double t0, double t1);
+    void full_step(const StepWeights& w, const Eigen::VectorXcd& z0, Eigen::VectorXcd& z1) const;
+    Eigen::VectorXcd propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const;
+    void gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, Eigen::VectorXd& g) const;
+    double gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, double& rate) const;
+    bool advance(double t0, double t1, bool grid, int substeps, double& worst_ratio);
+    double locate(int c, const StepForcing& f, double s_new, double guess);
+    double hermite_root(int c, double h, double s_new) const;
+    // True when gap value g lies on the side contact c is not in yet (it has crossed).
+    bool across(int c, double g) const { return active_[c] ? g > 0.0 : g < 0.0; }
+    bool hidden_crossing(int c, const StepForcing& f, double& s_new);
+    void switch_state(double t_event);
+    void record(Eigen::Index k, SimulationOutput& out);
+    bool is_breakpoint(double t) const { return std::binary_search(breakpoints_.begin(), breakpoints_.end(), t); }
+
+    const PartitionedSystem& sys_;
+    const std::vector<Drive>& drives_;
+    const std::vector<GapContact>& contacts_;
+    const SimulationOptions& options_;
+    const double duration_;
+    const Eigen::Index n_, m_;
+    const int nd_, nc_;
+    Eigen::LLT<Eigen::MatrixXd> mass_;
+    Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
+    std::vector<Signal> signals_;
+    std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
+
+    std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
+    ContactState* cs_ = nullptr;
+    std::vector<char> active_;
+    Eigen::VectorXcd z_;
+    Eigen::VectorXd gaps_start_, gaps_end_;  // gap and rate of every contact at the step ends
+    std::vector<ContactEvent> events_;
+
+    std::vector<MotionSample> motion_, cached_motion_, check_motion_;
+    StepForcing step_;                                    // the current step's interpolant
+    Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
+    Eigen::VectorXcd z_end_, z_event_;
+    Eigen::VectorXd gaps_event_;
+    std::vector<std::pair<double, int>> candidates_;      // (estimated time, contact) of a step's crossings
+    std::vector<char> located_;
+    Eigen::VectorXd u_, x_;                               // record(): drive signals, prescribed motion
+    double cached_t_ = std::numeric_limits<double>::quiet_NaN();
+    IntegratorStats stats_;
+    long stalled_events_ = 0;
+};
+
+void ExactIntegrator::make_signals() {
+    double f_ref = 1.0;
+    for (const Drive& d : drives_) f_ref = std::max(f_ref, d.motion->max_frequency());
+    const double w = kTwoPi * f_ref;
+    for (int d = 0; d < nd_; ++d) {
+        const Eigen::VectorXd& shape = drives_[d].shape;
+        const double scale = std::max(drives_[d].motion->max_abs_value(), 1e-300);
+        const Eigen::VectorXd forces[3] = {-(sys_.K_fp * shape), -(sys_.C_fp * shape), -(sys_.M_fp * shape)};
+        for (int order = 0; order < 3; ++order) {
+            const bool through_contacts = order == 0 && nc_ && ap_shape_.col(d).cwiseAbs().maxCoeff() > 0.0;
+            if (!through_contacts && forces[order].cwiseAbs().maxCoeff() == 0.0) continue;
+            const double tolerance = kErrorShare * options_.rtol * scale * std::pow(w, order);
+            signals_.push_back({d, order, tolerance, forces[order]});
+        }
+    }
+}
+
+ContactState& ExactIntegrator::state_for(const std::vector<char>& active) {
+    auto it = states_.find(active);
+    if (it != states_.end()) return *it->second;
+    auto cs = std::make_unique<ContactState>();
+    build(*cs, active);
+    ++stats_.linear_setups;
+    return *states_.emplace(active, std::move(cs)).first->second;
+}
+
+void ExactIntegrator::build(ContactState& cs, const std::vector<char>& active) {
+    const Eigen::Index n = n_, N = 2 * n_;
+    Eigen::MatrixXd K = sys_.K_ff;
+    Eigen::VectorXd constant_force = Eigen::VectorXd::Zero(n);   // -sum k gap0 a
+    Eigen::MatrixXd contact_drive = Eigen::MatrixXd::Zero(n, nd_);   // -sum k (ap.shape_d) a
+    Eigen::MatrixXd Kq_reaction = sys_.K_fp.transpose();          // d R / d q
+    Eigen::MatrixXd Ru = Eigen::MatrixXd::Zero(m_, 3 * nd_);
+    Eigen::VectorXd R0 = Eigen::VectorXd::Zero(m_);
+    for (int c = 0; c < nc_; ++c) {
+        if (!active[c]) continue;
+        const GapContact& g = contacts_[c];
+        K.noalias() += g.stiffness * g.a_free * g.a_free.transpose();
+        constant_force -= g.stiffness * g.gap0 * g.a_free;
+        for (int d = 0; d < nd_; ++d) contact_drive.col(d) -= g.stiffness * ap_shape_(c, d) * g.a_free;
+        if (g.a_prescribed.size()) {  // the reaction includes the contact force on the prescribed DOFs
+            Kq_reaction.noalias() += g.stiffness * g.a_prescribed * g.a_free.transpose();
+            R0 += g.stiffness * g.gap0 * g.a_prescribed;
+            for (int d = 0; d < nd_; ++d) Ru.col(3 * d) += g.stiffness * ap_shape_(c, d) * g.a_prescribed;
+        }
+    }
+    const Eigen::MatrixXd MinvK = mass_.solve(K), MinvC = mass_.solve(sys_.C_ff);
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+    A.topRightCorner(n, n).setIdentity();
+    A.bottomLeftCorner(n, n) = -MinvK;
+    A.bottomRightCorner(n, n) = -MinvC;
+    Eigen::EigenSolver<Eigen::MatrixXd> es(A, true);
+    if (es.info() != Eigen::Success) throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed");
+    const Eigen::VectorXcd lambda = es.eigenvalues();
+    const Eigen::MatrixXcd V = es.eigenvectors();
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
+    const Eigen::MatrixXcd Vinv = lu.inverse();
+    const double condition = V.cwiseAbs().colwise().sum().maxCoeff() * Vinv.cwiseAbs().colwise().sum().maxCoeff();
+    if (!(condition < kMaxCondition))
+        throw NotDiagonalizable("exact integrator: the system matrix has no well-conditioned eigenbasis (condition " +
+                                std::to_string(condition) +
+                                "; a free body or a critically damped mode); use method 'bdf'");
+
+    // Keep one mode of each conjugate pair (weight 2) and every real mode (weight 1).
+    const double scale = lambda.cwiseAbs().maxCoeff();
+    std::vector<int> kept;
+    std::vector<double> weight;
+    std::vector<char> used(N, 0);
+    for (Eigen::Index j = 0; j < N; ++j) {
+        if (used[j]) continue;
+        used[j] = 1;
+        if (std::abs(lambda(j).imag()) <= 1e-12 * scale) {
+            kept.push_back(static_cast<int>(j)), weight.push_back(1.0);
+            continue;
+        }
+        Eigen::Index partner = -1;
+        for (Eigen::Index k = j + 1; k < N && partner < 0; ++k)
+            if (!used[k] && std::abs(lambda(k) - std::conj(lambda(j))) <= 1e-10 * scale) partner = k;
+        if (partner < 0) throw NotDiagonalizable("exact integrator: complex eigenvalue without its conjugate");
+        used[partner] = 1;
+        kept.push_back(static_cast<int>(lambda(j).imag() > 0 ? j : partner)), weight.push_back(2.0);
+    }
+    const Eigen::Index K_modes = static_cast<Eigen::Index>(kept.size());
+    cs.lambda.resize(K_modes);
+    cs.Vq.resize(n, K_modes), cs.Vv.resize(n, K_modes), cs.Vinv.resize(K_modes, N);
+    for (Eigen::Index k = 0; k < K_modes; ++k) {
+        const int j = kept[k];
+        cs.lambda(k) = lambda(j);
+        cs.Vq.col(k) = weight[k] * V.col(j).head(n);
+        cs.Vv.col(k) = weight[k] * V.col(j).tail(n);
+        cs.Vinv.row(k) = Vinv.row(j);
+    }
+    // Forcing enters the velocity equations through M^-1: z' = ... + Vinv [0; M^-1 f].
+    const Eigen::MatrixXcd Vinv_v = cs.Vinv.rightCols(n);
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    cs.G.resize(K_modes, ns);
+    for (Eigen::Index s = 0; s < ns; ++s) {
+        Eigen::VectorXd f = signals_[s].force;
+        if (signals_[s].order == 0) f += contact_drive.col(signals_[s].drive);
+        cs.G.col(s) = Vinv_v * mass_.solve(f).cast<cplx>();
+    }
+    cs.g0 = Vinv_v * mass_.solve(constant_force).cast<cplx>();
+
+    // Reactions R = M_pf q'' + C_pf v + K_pf q + M_pp x'' + C_pp x' + K_pp x + sum_closed k g a_p,
+    // with q'' = M^-1 (f - K_A q - C v).
+    const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
+    const Eigen::MatrixXd Rq = Kq_reaction - Mpf * MinvK, Rv = sys_.C_fp.transpose() - Mpf * MinvC;
+    cs.Rz = Rq.cast<cplx>() * cs.Vq + Rv.cast<cplx>() * cs.Vv;
+    for (int d = 0; d < nd_; ++d) {
+        const Eigen::VectorXd& shape = drives_[d].shape;
+        Ru.col(3 * d) += sys_.K_pp * shape + Mpf * mass_.solve(Eigen::VectorXd(-(sys_.K_fp * shape) + contact_drive.col(d)));
+        Ru.col(3 * d + 1) += sys_.C_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.C_fp * shape));
+        Ru.col(3 * d + 2) += sys_.M_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.M_fp * shape));
+    }
+    cs.Ru = Ru;
+    cs.R0 = R0 + Mpf * mass_.solve(constant_force);
+    cs.gaps.resize(2 * nc_, K_modes);
+    for (int c = 0; c < nc_; ++c) {
+        const Eigen::RowVectorXcd a = contacts_[c].a_free.transpose().cast<cplx>();
+        cs.gaps.row(2 * c) = a * cs.Vq;
+        cs.gaps.row(2 * c + 1) = a * cs.Vv;
+    }
+    cs.gaps_real.resize(2 * nc_, 2 * K_modes);
+    for (Eigen::Index j = 0; j < K_modes; ++j)  // Re(G z) = Re G Re z - Im G Im z
+        cs.gaps_real.col(2 * j) = cs.gaps.col(j).real(), cs.gaps_real.col(2 * j + 1) = -cs.gaps.col(j).imag();
+}
+
+StepWeights ExactIntegrator::weights(const ContactState& cs, double h) {
+    const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
+    StepWeights w;
+    w.decay.resize(K), w.forcing.resize(K, kNodes * ns), w.constant.resize(K);
+    cplx phi[kNodes + 1];
+    for (Eigen::Index j = 0; j < K; ++j) {
+        phi_functions(cs.lambda(j) * h, kNodes, phi);
+        w.decay(j) = phi[0];
+        double factorial = 1.0;
+        for (int i = 0; i < kNodes; ++i) {
+            if (i > 0) factorial *= i;
+            const cplx omega = h * factorial * phi[i + 1];
+            for (Eigen::Index s = 0; s < ns; ++s) w.forcing(j, i * ns + s) = omega * cs.G(j, s);
+        }
+        w.constant(j) = h * phi[1] * cs.g0(j);
+    }
+    ++stats_.jacobian_evaluations;
+    return w;
+}
+
+void ExactIntegrator::motion_at(double t, std::vector<MotionSample>& out) {
+    if (t == cached_t_) {
+        out = cached_motion_;
+        return;
+    }
+    for (int d = 0; d < nd_; ++d) out[d] = drives_[d].motion->at(t);
+    stats_.rhs_evaluations++;
+}
+
+const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
+    const double h = t1 - t0;
+    const Interpolation& I = interpolation();
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    StepForcing& f = step_;
+    f.t0 = t0, f.h = h, f.error_ratio = 0.0;
+    f.coeff.resize(kNodes * ns);
+    Eigen::Matrix<double, kNodes, Eigen::Dynamic>& values = node_values_;
+    values.resize(kNodes, ns);
+    for (int l = 0; l < kNodes; ++l) {
+        // At a drive breakpoint the step ends with the signal's left limit (the next step
+        // starts with its right limit: the cache is then keyed to a different time).
+        const double t = l == kDegree ? (is_breakpoint(t1) ? std::nextafter(t1, t0) : t1) : t0 + I.node[l] * h;
+        motion_at(t, motion_);
+        for (Eigen::Index s = 0; s < ns; ++s) {
+            const MotionSample& ms = motion_[signals_[s].drive];
+            values(l, s) = signals_[s].order == 0 ? ms.value : signals_[s].order == 1 ? ms.velocity : ms.acceleration;
+        }
+        if (l == kDegree) cached_t_ = t, cached_motion_ = motion_;
+    }
+    Eigen::Matrix<double, kNodes, Eigen::Dynamic>& c = monomials_;
+    c.noalias() = I.to_monomial * values;
+    for (int i = 0; i < kNodes; ++i)
+        for (Eigen::Index s = 0; s < ns; ++s) f.coeff(i * ns + s) = c(i, s);
+    if (ns) {
+        for (int d = 0; d < nd_; ++d) check_motion_[d] = drives_[d].motion->at(t0 + I.check * h);
+        stats_.rhs_evaluations++;
+        for (Eigen::Index s = 0; s < ns; ++s) {
+            double p = 0.0;
+            for (int i = 0; i < kNodes; ++i) p += c(i, s) * I.check_power[i];
+            const MotionSample& ms = check_motion_[signals_[s].drive];
+            const double exact = signals_[s].order == 0 ? ms.value : signals_[s].order == 1 ? ms.velocity : ms.acceleration;
+            f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signals_[s].tolerance, 1e-300));
+        }
+    }
+    return f;
+}
+
+// z at t0 + s inside the step of f (0 < s <= h), from z0 at t0.
+Eigen::VectorXcd ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const {
+    const ContactState& cs = *cs_;
+    const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
+    Eigen::VectorXcd z(K);
+    cplx phi[kNodes + 1];
+    const double ratio = s / f.h;
+    for (Eigen::Index j = 0; j < K; ++j) {
+        phi_functions(cs.lambda(j) * s, kNodes, phi);
+        cplx acc = phi[0] * z0(j) + s * phi[1] * cs.g0(j);
+        double factorial = 1.0, power = 1.0;
+        for (int i = 0; i < kNodes; ++i) {
+            if (i > 0) factorial *= i, power *= ratio;
+            cplx gc = 0.0;
+            for (Eigen::Index q = 0; q < ns; ++q) gc += cs.G(j, q) * f.coeff(i * ns + q);
+            acc += s * power * factorial * phi[i + 1] * gc;
+        }
+        z(j) = acc;
+    }
+    return z;
+}
+
+// z1 = e^{lambda h} z0 + forcing . coeff + constant, by hand: forcing is complex, coeff real.
+void ExactIntegrator::full_step(const StepWeights& w, const Eigen::VectorXcd& z0, Eigen::VectorXcd& z1) const {
+    const Eigen::Index K = z0.size(), P = step_.coeff.size();
+    z1.resize(K);
+    z1 = w.decay.cwiseProduct(z0) + w.constant;
+    double* out = reinterpret_cast<double*>(z1.data());
+    const double* W = reinterpret_cast<const double*>(w.forcing.data());
+    for (Eigen::Index p = 0; p < P; ++p) {
+        const double c = step_.coeff(p);
+        const double* col = W + 2 * K * p;
+        for (Eigen::Index j = 0; j < 2 * K; ++j) out[j] += col[j] * c;
+    }
+}
+
+void ExactIntegrator::gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
+                                 Eigen::VectorXd& g) const {
+    g.resize(2 * nc_);
+    g.noalias() = cs_->gaps_real * Eigen::Map<const Eigen::VectorXd>(reinterpret_cast<const double*>(z.data()), 2 * z.size());
+    for (int c = 0; c < nc_; ++c) {
+        g(2 * c) += contacts_[c].gap0;
+        for (int d = 0; d < nd_; ++d) g(2 * c) += ap_shape_(c, d) * motion[d].value, g(2 * c + 1) += ap_shape_(c, d) * motion[d].velocity;
+    }
+}
+
+double ExactIntegrator::gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
+                               double& rate) const {
+    double g = contacts_[c].gap0 + cs_->gaps.row(2 * c).transpose().cwiseProduct(z).sum().real();
+    rate = cs_->gaps.row(2 * c + 1).transpose().cwiseProduct(z).sum().real();
+    for (int d = 0; d < nd_; ++d) g += ap_shape_(c, d) * motion[d].value, rate += ap_shape_(c, d) * motion[d].velocity;
+    return g;
+}
+
+// Time (from the step start) at which contact c's gap changes sign, within (0, s_new]; the gap
+// has its new sign at s_new. Safeguarded Newton from `guess` on the exact solution; returns a
+// time where the gap has its new sign, within 1e-12 h of the root.
+double ExactIntegrator::locate(int c, const StepForcing& f, double s_new, double guess) {
+    double a = 0.0, b = s_new;
+    double x = guess > a && guess < b ? guess : 0.5 * b;
+    const double tol = std::max(1e-12 * f.h, 4 * std::numeric_limits<double>::epsilon() * std::abs(f.t0 + f.h));
+    for (int iteration = 0; iteration < 200 && b - a > tol; ++iteration) {
+        const Eigen::VectorXcd z = propagate(z_, f, x);
+        motion_at(f.t0 + x, motion_);
+        ++stats_.root_evaluations;
+        double rate = 0.0;
+        const double gx = gap_of(c, z, motion_, rate);
+        const bool is_new = across(c, gx);
+        if (is_new) b = x;
+        else a = x;
+        const double newton = rate != 0.0 ? x - gx / rate : x;
+        // Converged: the root is within tol of x. Return a time on the new side (a hair past
+        // the root when x is short of it), so that the contact's new state matches its gap.
+        if (std::abs(newton - x) < tol) return is_new ? x : std::min(b, x + 2.0 * std::abs(newton - x) + tol);
+        x = newton > a && newton < b ? newton : 0.5 * (a + b);
+    }
+    return b;
+}
+
+// First time in (0, s_new] where the Hermite cubic through the gap and its rate at the step ends
+// reaches contact c's other side: a starting guess for locate().
+double ExactIntegrator::hermite_root(int c, double h, double s_new) const {
+    const double sign = active_[c] ? -1.0 : 1.0;  // sign * g > 0 on the old side
+    const double g0 = sign * gaps_start_(2 * c), g1 = sign * gaps_end_(2 * c);
+    const double d0 = sign * gaps_start_(2 * c + 1) * h, d1 = sign * gaps_end_(2 * c + 1) * h;
+    const auto p = [&](double x) {
+        const double x2 = x * x, x3 = x2 * x;
+        return (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
+    };
+    const double end = s_new / h;
+    double lo = 0.0, hi = end;
+    for (int k = 1; k <= 16; ++k)
+        if (p(end * k / 16.0) < 0.0) {
+            hi = end * k / 16.0, lo = end * (k - 1) / 16.0;
+            break;
+        }
+    for (int k = 0; k < 30; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (p(mid) < 0.0 ? hi : lo) = mid;
+    }
+    return hi * h;
+}
+
+// Both ends of the step have the old sign but the Hermite cubic through (g, g') dips through
+// zero between them: returns true and s_new (a time inside with the new sign, exactly checked).
+bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new) {
+    const bool closing = !active_[c];
+    const double sign = closing ? 1.0 : -1.0;  // sign * g > 0 is the old side
+    const double g0 = sign * gaps_start_(2 * c), g1 = sign * gaps_end_(2 * c);
+    const double d0 = sign * gaps_start_(2 * c + 1) * f.h, d1 = sign * gaps_end_(2 * c + 1) * f.h;
+    if (!(d0 < 0.0 && d1 > 0.0)) return false;  // no turning point towards the other side
+    double best = std::min(g0, g1), at = 0.0;
+    for (int k = 1; k < 16; ++k) {
+        const double x = k / 16.0, x2 = x * x, x3 = x2 * x;
+        const double p = (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
+        if (p < best) best = p, at = x;
+    }
+    if (!(best < 0.0)) return false;
+    const Eigen::VectorXcd z = propagate(z_, f, at * f.h);
+    motion_at(f.t0 + at * f.h, motion_);
+    ++stats_.root_evaluations;
+    double rate = 0.0;
+    if (!(sign * gap_of(c, z, motion_, rate) < 0.0)) return false;
+    s_new = at * f.h;
+    return true;
+}
+
+void ExactIntegrator::switch_state(double t_event) {
+    const Eigen::VectorXd q = (cs_->Vq * z_).real(), v = (cs_->Vv * z_).real();
+    cs_ = &state_for(active_);
+    Eigen::VectorXd y(2 * n_);
+    y << q, v;
+    z_ = cs_->Vinv * y.cast<cplx>();
+    motion_at(t_event, motion_);
+    gap_values(z_, motion_, gaps_start_);
+    ++stats_.restarts;
+}
+
+// From t0 to t1 (a step on the output grid when `grid`), through any contact events. Returns
+// false, with nothing changed, when a grid step fails the interpolation check (the caller then
+// halves the grid step); other steps that fail it are split in two.
+bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, double& worst_ratio) {
+    double t = t0;
+    while (t < t1) {
+        const double h = t1 - t;
+        const StepForcing& f = forcing(t, t1);
+        const bool on_grid = grid && t == t0;
+        if (f.error_ratio > 1.0) {
+            ++stats_.error_test_failures;
+            if (on_grid) return false;
+            if (!(h > 1e-12))
+                throw SolverError("exact integrator: the drive signals cannot be interpolated to rtol at t = " +
+                                  std::to_string(t) + " s (step below 1e-12 s)");
+            const double mid = t + 0.5 * h;
+            advance(t, mid, false, 0, worst_ratio);
+            advance(mid, t1, false, 0, worst_ratio);
+            return true;
+        }
+        worst_ratio = std::max(worst_ratio, f.error_ratio);
+        if (++stats_.steps > options_.max_steps)
+            throw SolverError("exact integrator: too much work: more than max_steps = " + std::to_string(options_.max_steps) +
+                              " steps, at t = " + std::to_string(t) + " s");
+        stats_.last_step = h;
+        Eigen::VectorXcd& z1 = z_end_;
+        if (on_grid) {
+            auto it = cs_->grid_steps.find(substeps);
+            if (it == cs_->grid_steps.end()) it = cs_->grid_steps.emplace(substeps, weights(*cs_, h)).first;
+            full_step(it->second, z_, z1);
+        } else {
+            full_step(weights(*cs_, h), z_, z1);
+        }
+        if (nc_ == 0) {
+            z_.swap(z1), t = t1;
+            break;
+        }
+        motion_at(t1, motion_);
+        gap_values(z1, motion_, gaps_end_);
+        // Contacts that change side over the step, ordered by a Hermite estimate of when.
+        candidates_.clear();
+        for (int c = 0; c < nc_; ++c) {
+            double s_new = h;
+            const bool crossed = active_[c] ? gaps_end_(2 * c) > 0.0 : gaps_end_(2 * c) < 0.0;
+            if (!crossed && !hidden_crossing(c, f, s_new)) continue;
+            candidates_.push_back({hermite_root(c, h, s_new), c});
+        }
+        if (candidates_.empty()) {
+            z_.swap(z1), gaps_start_.swap(gaps_end_), t = t1;
+            continue;
+        }
+        std::sort(candidates_.begin(), candidates_.end());
+        // Locate the first precisely; a contact already across by then crossed earlier: locate
+        // that one instead, until none is.
+        const double tol = std::max(1e-12 * h, 4 * std::numeric_limits<double>::epsilon() * std::abs(t1));
+        std::vector<char>& located = located_;
+        located.assign(nc_, 0);
+        double s_event = locate(candidates_[0].second, f, h, candidates_[0].first);
+        located[candidates_[0].second] = 1;
+        for (bool earlier = true; earlier;) {
+            earlier = false;
+            z_event_ = propagate(z_, f, s_event);
+            motion_at(t + s_event, motion_);
+            gap_values(z_event_, motion_, gaps_event_);
+            for (const auto& [estimate, c] : candidates_) {
+                if (located[c] || !across(c, gaps_event_(2 * c))) continue;
+                located[c] = 1;
+                const double s_c = locate(c, f, s_event, std::min(estimate, 0.5 * s_event));
+                if (s_c < s_event - tol) {
+                    s_event = s_c, earlier = true;
+                    break;
+                }
+            }
+        }
+        const double t_event = t + s_event;
+        stalled_events_ = s_event < 1e-12 * h ? stalled_events_ + 1 : 0;
+        if (stalled_events_ > 1000)
+            throw SolverError("exact integrator: contact events do not advance in time at t = " + std::to_string(t) +
+                              " s (chattering contact); lower the contact stiffness or use method 'bdf'");
+        z_.swap(z_event_);
+        for (const auto& [estimate, c] : candidates_)  // every contact across at the event switches
+            if (across(c, gaps_event_(2 * c))) {
+                active_[c] = !active_[c];
+                events_.push_back({t_event, c, static_cast<bool>(active_[c])});
+            }
+        switch_state(t_event);
+        t = t_event;
+    }
+    return true;
+}
+
+void ExactIntegrator::record(Eigen::Index k, SimulationOutput& out) {
+    const double t = out.t(k);
+    motion_at(t, motion_);
+    Eigen::VectorXd &u = u_, &x = x_;
+    u.resize(3 * nd_), x.setZero(m_);
+    for (int d = 0; d < nd_; ++d) {
+        u(3 * d) = motion_[d].value, u(3 * d + 1) = motion_[d].velocity, u(3 * d + 2) = motion_[d].acceleration;
+        x += drives_[d].shape * motion_[d].value;
+    }
+    out.prescribed.row(k) = x.transpose();
+    for (Eigen::Index r = 0; r < m_; ++r) {
+        double acc = cs_->R0(r) + cs_->Ru.row(r).dot(u);
+        for (Eigen::Index j = 0; j < z_.size(); ++j) acc += (cs_->Rz(r, j) * z_(j)).real();
+        out.reactions(k, r) = acc;
+    }
+    out.frequency(k) = nd_ ? drives_[0].motion->frequency(t) : 0.0;
+    if (options_.store_states) {
+        out.states.row(k) = (cs_->Vq * z_).real().transpose();
+        out.velocities.row(k) = (cs_->Vv * z_).real().transpose();
+    }
+}
+
+SimulationOutput ExactIntegrator::run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const StartState start = start_state(sys_, drives_, contacts_, options_);
+    active_ = start.active;
+    cs_ = &state_for(active_);
+    Eigen::VectorXd y(2 * n_);
+    y << start.q, start.v;
+    z_ = cs_->Vinv * y.cast<cplx>();
+    motion_at(0.0, motion_);
+    if (nc_) gap_values(z_, motion_, gaps_start_);
+
+    SimulationOutput out = output_buffers(duration_, options_, n_, m_);
+    const Eigen::Index samples = out.t.size();
+    for (const Drive& d : drives_)
+        for (double b : d.motion->breakpoints())
+            if (b > 0.0 && b < duration_) breakpoints_.push_back(b);
+    std::sort(breakpoints_.begin(), breakpoints_.end());
+    const std::vector<double>& breakpoints = breakpoints_;
+    std::size_t next_break = 0;
+
+    const double dt = 1.0 / options_.sample_rate;
+    int min_substeps = 1;
+    if (options_.max_step > 0.0) min_substeps = static_cast<int>(std::ceil(dt / options_.max_step - 1e-9));
+    int substeps = min_substeps;
+    record(0, out);
+    report_progress(options_.progress, 0.0, "simulate");
+    const Eigen::Index progress_every = std::max<Eigen::Index>(1, samples / 100);
+    for (Eigen::Index k = 0; k + 1 < samples; ++k) {
+        const double tk = out.t(k), tk1 = out.t(k + 1);
+        double worst = 0.0;
+        for (int i = 0; i < substeps;) {
+            const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / substeps;
+            const double t1 = i + 1 == substeps ? tk1 : tk + (tk1 - tk) * (i + 1) / substeps;
+            while (next_break < breakpoints.size() && breakpoints[next_break] <= t0) ++next_break;
+            if (next_break < breakpoints.size() && breakpoints[next_break] < t1) {
+                // A jump in a signal's derivative: the interpolant must not straddle it.
+                advance(t0, breakpoints[next_break], false, 0, worst);
+                advance(breakpoints[next_break], t1, false, 0, worst);
+                ++i;
+                continue;
+            }
+            if (advance(t0, t1, true, substeps, worst)) {
+                ++i;
+                continue;
+            }
+            if (substeps > (1 << 24))
+                throw SolverError("exact integrator: more than 2^24 steps per output interval at t = " + std::to_string(t0) +
+                                  " s; the drive cannot be interpolated to rtol");
+            substeps *= 2, i *= 2;  // halve the grid step and retry from the same point
+        }
+        // Halving the step divides the interpolation error by 2^6: double it when that is safe.
+        if (substeps > min_substeps && worst < 1.0 / 128.0) substeps /= 2;
+        record(k + 1, out);
+        if ((k + 1) % progress_every == 0)
+            report_progress(options_.progress, static_cast<double>(k + 1) / (samples - 1), "simulate");
+    }
+    report_progress(options_.progress, 1.0, "simulate");
+    out.events = std::move(events_);
+    stats_.last_order = kDegree;
+    stats_.jacobian = "exact (" + std::to_string(cs_->lambda.size()) + " modes)";
+    stats_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    out.stats = stats_;
+    return out;
+}
+
+}  // namespace
+
+SimulationOutput simulate_exact(const PartitionedSystem& system, const std::vector<Drive>& drives,
+                                const std::vector<GapContact>& contacts, const SimulationOptions& options,
+                                double duration) {
+    ExactIntegrator integrator(system, drives, contacts, options, duration);
+    return integrator.run();
+}
+
+}  // namespace coilspring::detail
