@@ -113,6 +113,8 @@ public:
           n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
           nc_(static_cast<int>(contacts.size())), mass_(system.M_ff) {
         if (mass_.info() != Eigen::Success) throw InvalidParameter("M_ff", "must be symmetric positive definite");
+        const double c_scale = sys_.C_ff.cwiseAbs().maxCoeff();
+        symmetric_damping_ = (sys_.C_ff - sys_.C_ff.transpose()).cwiseAbs().maxCoeff() <= 1e-13 * c_scale;
         motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
         ap_shape_.setZero(nc_, nd_);
         for (int c = 0; c < nc_; ++c)
@@ -152,6 +154,7 @@ private:
     const Eigen::Index n_, m_;
     const int nd_, nc_;
     Eigen::LLT<Eigen::MatrixXd> mass_;
+    bool symmetric_damping_ = false;         // C = C^T: V^-1 from L1-orthogonality (build())
     Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
     std::vector<Signal> signals_;
     std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
@@ -223,22 +226,22 @@ void ExactIntegrator::build(ContactState& cs, const std::vector<char>& active) {
         }
     }
     const Eigen::MatrixXd MinvK = mass_.solve(K), MinvC = mass_.solve(sys_.C_ff);
+    // Balanced as D A D^-1 with D = diag(w I, I), w^2 ~ the largest stiffness/mass ratio: the
+    // QR iteration converges reliably (unbalanced, stiff contacts put 1e9 against 1).
+    const double w = std::sqrt(std::max(MinvK.diagonal().cwiseAbs().maxCoeff(), 1e-300));
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
-    A.topRightCorner(n, n).setIdentity();
-    A.bottomLeftCorner(n, n) = -MinvK;
+    A.topRightCorner(n, n).setIdentity() *= w;
+    A.bottomLeftCorner(n, n) = -MinvK / w;
     A.bottomRightCorner(n, n) = -MinvC;
-    Eigen::EigenSolver<Eigen::MatrixXd> es(A, true);
-    if (es.info() != Eigen::Success) throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed");
+    Eigen::EigenSolver<Eigen::MatrixXd> es;
+    es.setMaxIterations(200 * N);
+    es.compute(A, true);
+    if (es.info() != Eigen::Success)
+        throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed (" +
+                                std::string(A.allFinite() ? "no convergence" : "non-finite entries") + ")");
     const Eigen::VectorXcd lambda = es.eigenvalues();
-    const Eigen::MatrixXcd V = es.eigenvectors();
-    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(V);
-    const Eigen::MatrixXcd Vinv = lu.inverse();
-    const double condition = V.cwiseAbs().colwise().sum().maxCoeff() * Vinv.cwiseAbs().colwise().sum().maxCoeff();
-    if (!(condition < kMaxCondition))
-        throw NotDiagonalizable("exact integrator: the system matrix has no well-conditioned eigenbasis (condition " +
-                                std::to_string(condition) +
-                                "; a free body or a critically damped mode); use method 'bdf'");
-
+    Eigen::MatrixXcd V = es.eigenvectors();
+    V.topRows(n) /= w;  // undo the balancing: eigenvectors of A itself
     // Keep one mode of each conjugate pair (weight 2) and every real mode (weight 1).
     const double scale = lambda.cwiseAbs().maxCoeff();
     std::vector<int> kept;
@@ -266,8 +269,31 @@ void ExactIntegrator::build(ContactState& cs, const std::vector<char>& active) {
         cs.lambda(k) = lambda(j);
         cs.Vq.col(k) = weight[k] * V.col(j).head(n);
         cs.Vv.col(k) = weight[k] * V.col(j).tail(n);
-        cs.Vinv.row(k) = Vinv.row(j);
     }
+    if (symmetric_damping_) {
+        // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
+        // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
+        // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V.
+        const Eigen::MatrixXcd Mc = sys_.M_ff.cast<cplx>(), Cc = sys_.C_ff.cast<cplx>();
+        for (Eigen::Index k = 0; k < K_modes; ++k) {
+            const Eigen::VectorXcd x = V.col(kept[k]).head(n), y = V.col(kept[k]).tail(n);
+            const Eigen::VectorXcd top = Cc * x + Mc * y, bottom = Mc * x;
+            const cplx d = x.cwiseProduct(top).sum() + y.cwiseProduct(bottom).sum();  // v^T L1 v, no conjugate
+            cs.Vinv.row(k).head(n) = top.transpose() / d;
+            cs.Vinv.row(k).tail(n) = bottom.transpose() / d;
+        }
+    } else {
+        const Eigen::MatrixXcd Vinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(V).inverse();
+        for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vinv.row(k) = Vinv.row(kept[k]);
+    }
+    // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones).
+    Eigen::RowVectorXd column_sums = Eigen::RowVectorXd::Zero(N);
+    for (Eigen::Index k = 0; k < K_modes; ++k) column_sums += weight[k] * cs.Vinv.row(k).cwiseAbs();
+    const double condition = V.cwiseAbs().colwise().sum().maxCoeff() * column_sums.maxCoeff();
+    if (!(condition < kMaxCondition))
+        throw NotDiagonalizable("exact integrator: the system matrix has no well-conditioned eigenbasis (condition " +
+                                std::to_string(condition) +
+                                "; a free body or a critically damped mode); use method 'bdf'");
     // Forcing enters the velocity equations through M^-1: z' = ... + Vinv [0; M^-1 f].
     const Eigen::MatrixXcd Vinv_v = cs.Vinv.rightCols(n);
     const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
