@@ -1,8 +1,9 @@
 """Chain benchmark (issue 3): N = 20, linear sweep 1-200 Hz over 20 s, rtol 1e-6.
 
-Prints the real-time factor (simulated time / wall time) of the CVODE engine without and with
-coil contact, the integrator counters that explain it, and the same system integrated by
-scipy.integrate.solve_ivp (BDF, analytic Jacobian) in the same run, with the ratio.
+Prints the real-time factor (simulated time / CPU time) of the engine without and with coil
+contact, for the default exact integrator and for CVODE (BDF, Adams), the integrator counters
+that explain it, and the same system integrated by scipy.integrate.solve_ivp (BDF, analytic
+Jacobian) in the same run, with the ratio.
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_chain.py [--quick]
 
@@ -47,9 +48,9 @@ def report(label, r, timing, sweep):
     s = r.stats
     duration = r.t[-1]
     cycles = sweep.to_core().phase(duration)
-    print(f"  {label:<34} {duration / cpu:7.1f}x real time per CPU s ({duration / wall:6.1f}x wall)  "
+    print(f"  {label:<36} {duration / cpu:7.1f}x real time per CPU s ({duration / wall:6.1f}x wall)  "
           f"cpu {cpu * 1e3:7.0f} ms  steps {s['steps']:7d} ({s['steps'] / cycles:5.1f}/cycle)  "
-          f"rhs {s['rhs_evaluations']:7d}  setups {s['linear_setups']:6d}  err-fails {s['error_test_failures']:5d}  "
+          f"evals {s['rhs_evaluations']:7d}  setups {s['linear_setups']:6d}  err-fails {s['error_test_failures']:5d}  "
           f"{cpu / s['steps'] * 1e6:5.2f} us/step  events {len(r.events)}  [{s['jacobian']}]")
 
 
@@ -150,41 +151,54 @@ def main():
     chain = cs.ChainModel(paper, n_masses=20)
     print("without contact (modal damping 0.005):")
     results = {}
-    for label, options in [("BDF, reduced Newton (default)", {}), ("BDF, dense 2n LU", {"jacobian": "dense"}),
-                           ("Adams, reduced Newton", {"method": "adams"})]:
+    for label, options in [("exact (default, method='auto')", {}), ("CVODE BDF, reduced Newton", {"method": "bdf"}),
+                           ("CVODE BDF, dense 2n LU", {"method": "bdf", "jacobian": "dense"}),
+                           ("CVODE Adams, reduced Newton", {"method": "adams"})]:
         r, timing = engine_run(chain, sweep, **options)
         results[label] = (r, timing)
         report(label, r, timing, sweep)
-    r, timing = engine_run(chain, sweep, atol=1e-6 * 1e-3 * 10)
-    report("BDF, atol 10x looser (1e-8 m)", r, timing, sweep)
     element = cs.ChainModel(paper, n_masses=20, damping="element")
     r, timing = engine_run(element, sweep)
-    report("BDF, element dampers (banded C)", r, timing, sweep)
-    r, timing = engine_run(element, sweep, jacobian="band")
-    report("BDF, element dampers, band 2n LU", r, timing, sweep)
+    report("exact, element dampers (banded C)", r, timing, sweep)
+    exact, bdf = results["exact (default, method='auto')"][0], results["CVODE BDF, reduced Newton"][0]
+    reference = chain.simulate(sweep, sample_rate=SAMPLE_RATE, rtol=1e-10, method="bdf")
+    peak = np.max(np.abs(reference.force_top))
+    print(f"    top force against CVODE BDF at rtol 1e-10: exact (rtol {RTOL:g}) differs by "
+          f"{np.max(np.abs(exact.force_top - reference.force_top)) / peak:.1e} of its peak, CVODE BDF (rtol {RTOL:g}) "
+          f"by {np.max(np.abs(bdf.force_top - reference.force_top)) / peak:.1e}")
+    factor = duration / results["exact (default, method='auto')"][1][0]
+    print(f"  target >= 500x real time: {factor:.0f}x -> {'met' if factor >= 500 else 'MISSED'}")
 
     # Contact: preloaded to half the travel to solid; passing the first mode (66 Hz) the coils
     # clash (1 mm amplitude, undamped penalty contact: they chatter).
     contact_chain = cs.ChainModel(paper, n_masses=20, contact=True)
     contact_sweep = LinearSweep(amplitude=1e-3, f_start=1.0, f_end=200.0, duration=duration, preload=-PRELOAD * travel)
     print(f"with contact (preload {PRELOAD * travel * 1e3:.1f} mm = {PRELOAD:.0%} of the travel to solid, amplitude 1 mm):")
-    rc, timing_c = engine_run(contact_chain, contact_sweep, repeat=1)
-    report("BDF, reduced Newton (default)", rc, timing_c, contact_sweep)
-    closing = sum(e.kind == "closing" for e in rc.events)
-    print(f"    {closing} closings / {len(rc.events) - closing} openings over {len(set(e.element for e in rc.events))} "
-          f"elements, {rc.stats['restarts']} integrator restarts")
+    contact_results = {}
+    for label, options, repeat in [("exact (default, method='auto')", {}, 3), ("CVODE BDF, reduced Newton", {"method": "bdf"}, 1)]:
+        rc, timing_c = engine_run(contact_chain, contact_sweep, repeat=repeat, **options)
+        contact_results[label] = (rc, timing_c)
+        report(label, rc, timing_c, contact_sweep)
+        closing = sum(e.kind == "closing" for e in rc.events)
+        print(f"    {closing} closings / {len(rc.events) - closing} openings over {len(set(e.element for e in rc.events))} "
+              f"elements, {rc.stats['restarts']} contact-state changes, {rc.stats['linear_setups']} "
+              f"{'contact states diagonalised' if 'exact' in rc.stats['jacobian'] else 'Newton matrix factorisations'}")
+    factor = duration / contact_results["exact (default, method='auto')"][1][0]
+    print(f"  target >= 100x real time with contact: {factor:.0f}x -> {'met' if factor >= 100 else 'MISSED'}")
 
     if not args.no_scipy:
         print("scipy.integrate.solve_ivp (BDF, analytic Jacobian, same tolerances and start state):")
-        r, (cpu, _) = results["BDF, reduced Newton (default)"]
+        r, (cpu, _) = results["exact (default, method='auto')"]
+        cpu_bdf = results["CVODE BDF, reduced Newton"][1][0]
         s_cpu, nfev, diff, _ = scipy_run(chain, sweep, r, contact=False)
         print(f"  without contact: {duration / s_cpu:8.2f}x real time per CPU s ({s_cpu:7.2f} s, {nfev} rhs)  -> "
-              f"coilspring is {s_cpu / cpu:6.1f}x faster; top force differs by {diff:.1e} of its peak")
+              f"coilspring is {s_cpu / cpu:6.0f}x faster (exact), {s_cpu / cpu_bdf:5.1f}x (CVODE BDF); top force "
+              f"differs from the exact run by {diff:.1e} of its peak")
         # Contact through scipy: the same penalty contact as max(0, -g) (no event restarts), over the
         # part of the sweep where the coils clash (55-80 Hz at the same sweep rate).
         rate = 199.0 / duration
         part = LinearSweep(amplitude=1e-3, f_start=55.0, f_end=80.0, duration=25.0 / rate, preload=-PRELOAD * travel)
-        rp, (cpu_p, _) = engine_run(contact_chain, part, repeat=1)
+        rp, (cpu_p, _) = engine_run(contact_chain, part, repeat=3)
         s_cpu, nfev, diff, first = scipy_run(contact_chain, part, rp, contact=True)
         print(f"  with contact, 55-80 Hz part ({part.duration:.2f} s, {len(rp.events)} events): coilspring "
               f"{part.duration / cpu_p:.1f}x, scipy {part.duration / s_cpu:.2f}x real time per CPU s -> ratio "

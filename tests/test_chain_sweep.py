@@ -90,3 +90,36 @@ def test_large_amplitude_closes_and_opens_coils(paper):
     assert -np.min(r.force_top) > 1.05 * linear_peak
     without = cs.ChainModel(paper, n_masses=8).simulate(sine, sample_rate=2000)
     assert without.events == []
+
+
+def test_default_is_the_exact_integrator_and_agrees_with_cvode(paper, sweep_run):
+    """The default method ('auto') takes the exact integrator; CVODE BDF at a tight tolerance
+    gives the same top and bottom forces (the exact run's only error is the drive interpolant)."""
+    chain, r = sweep_run
+    assert r.stats["jacobian"].startswith("exact") and r.stats["error_test_failures"] == 0
+    sweep = LinearSweep(amplitude=1e-3, f_start=5.0, f_end=125.0, duration=2.0, fade_in=0.2)
+    exact = chain.simulate(sweep, sample_rate=2000, rtol=1e-7, method="exact")
+    cvode = chain.simulate(sweep, sample_rate=2000, rtol=1e-10, method="bdf")
+    assert cvode.stats["jacobian"] == "reduced"
+    for a, b in ((exact.force_top, cvode.force_top), (exact.force_bottom, cvode.force_bottom)):
+        assert np.max(np.abs(a - b)) < 1e-6 * np.max(np.abs(b))
+
+
+def test_exact_contact_events_match_cvode_until_chaos(paper):
+    """Coil clash through the first mode: the first events (element, kind, time) agree with
+    CVODE at a tight tolerance; later the undamped penalty chatter is chaotic."""
+    chain = cs.ChainModel(paper, n_masses=8, contact=True)
+    travel = cs.classical_figures(paper).travel_to_solid
+    sweep = LinearSweep(amplitude=2e-3, f_start=50.0, f_end=90.0, duration=0.6, preload=-0.5 * travel)
+    exact = chain.simulate(sweep, sample_rate=4000, rtol=1e-9, method="exact")
+    cvode = chain.simulate(sweep, sample_rate=4000, rtol=1e-11, atol=1e-15, atol_velocity=1e-12, method="bdf")
+    assert len(cvode.events) >= 6 and len(exact.events) >= 6
+    for a, b in zip(exact.events[:6], cvode.events[:6]):
+        assert (a.element, a.kind) == (b.element, b.kind)
+        assert a.time == pytest.approx(b.time, abs=1e-7)
+
+
+def test_method_choice_is_validated(paper):
+    chain = cs.ChainModel(paper, n_masses=6)
+    with pytest.raises(cs.InvalidParameterError, match="^method: must be 'auto', 'exact', 'bdf' or 'adams'"):
+        chain.simulate(FixedSine(1e-3, 10.0, 0.1), method="euler")
