@@ -3,7 +3,7 @@
 // With the set of closed contacts fixed, y = [q; v] obeys y' = A y + b(t) with
 //   A = [[0, I], [-M^-1 K_A, -M^-1 C]],  K_A = K + sum_closed k a a^T,
 // and b linear in the drive signals (s_d, s_d', s_d'') and a constant (closed gaps' gap0).
-// In the eigenbasis A = V Lambda V^-1 each mode obeys z_j' = lambda_j z_j + G_j . u(t), which is
+// In the eigenbasis A = V Lambda V^-1 of each contact state (modal_states.cpp) each mode obeys z_j' = lambda_j z_j + G_j . u(t), which is
 // solved exactly over a step once u is replaced by its degree-5 interpolant on Chebyshev-Lobatto
 // nodes (phi functions, phi_functions.hpp). The only approximation is that interpolant; its error,
 // checked at one extra point per step, is held below 0.1 x rtol x each signal's scale. Steps are
@@ -12,8 +12,6 @@
 // A contact whose gap changes sign over a step (or whose Hermite cubic dips through zero inside
 // it) is located by safeguarded Newton iteration on the exact solution; the state then changes
 // basis to the new contact set's (cached) modes and the step is finished from the event.
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <array>
@@ -27,17 +25,14 @@
 #include "coilspring/dynamics.hpp"
 #include "coilspring/errors.hpp"
 #include "dynamics_internal.hpp"
+#include "modal_states.hpp"
 #include "phi_functions.hpp"
 
 namespace coilspring::detail {
 namespace {
 
 using cplx = std::complex<double>;
-constexpr int kDegree = 5;               // interpolation degree of the drive signals per step
-constexpr int kNodes = kDegree + 1;
 constexpr double kTwoPi = 6.283185307179586476925;
-constexpr double kMaxCondition = 1e8;   // eigenvector basis condition number accepted
-constexpr double kErrorShare = 0.1;      // interpolation error allowed per step, x rtol x scale
 
 // Chebyshev-Lobatto nodes on [0, 1], node values -> monomial coefficients in sigma = r / h, and
 // the check point where the node polynomial prod (sigma - node) is largest.
@@ -69,35 +64,6 @@ const Interpolation& interpolation() {
     return I;
 }
 
-// A drive signal that forces the free DOFs: order 0, 1, 2 = s_d, s_d', s_d''.
-struct Signal {
-    int drive = 0, order = 0;
-    double tolerance = 0.0;      // allowed interpolation error
-    Eigen::VectorXd force;       // on the free DOFs per unit signal, contacts excluded
-};
-
-// Exact propagation over one step length h for one contact set.
-struct StepWeights {
-    Eigen::VectorXcd decay;      // e^{lambda h}
-    Eigen::MatrixXcd forcing;    // kept x (kNodes x signals): h i! phi_{i+1}(lambda h) G_j,sig
-    Eigen::VectorXcd constant;   // h phi_1(lambda h) g0_j
-};
-
-// The modal form of the system for one set of closed contacts.
-struct ContactState {
-    Eigen::VectorXcd lambda;                 // kept modes (one of each conjugate pair)
-    Eigen::MatrixXcd Vq, Vv;                 // n x kept, weighted: q = Re(Vq z), v = Re(Vv z)
-    Eigen::MatrixXcd Vinv;                   // kept x 2n: z = Vinv [q; v]
-    Eigen::MatrixXcd G;                      // kept x signals
-    Eigen::VectorXcd g0;                     // kept: constant forcing
-    Eigen::MatrixXcd Rz;                     // m x kept: reactions from the modes
-    Eigen::MatrixXd Ru;                      // m x 3 drives: from s_d, s_d', s_d''
-    Eigen::VectorXd R0;                      // m: constant
-    Eigen::MatrixXcd gaps;                   // 2 contacts x kept: gap (row 2c) and its rate (2c + 1)
-    Eigen::MatrixXd gaps_real;               // the same acting on z as interleaved (re, im) reals
-    std::map<int, StepWeights> grid_steps;   // by substeps per output interval
-};
-
 // One step's interpolant of the signals.
 struct StepForcing {
     double t0 = 0.0, h = 0.0;
@@ -111,25 +77,19 @@ public:
                     const std::vector<GapContact>& contacts, const SimulationOptions& options, double duration)
         : sys_(system), drives_(drives), contacts_(contacts), options_(options), duration_(duration),
           n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
-          nc_(static_cast<int>(contacts.size())), mass_(system.M_ff) {
-        if (mass_.info() != Eigen::Success) throw InvalidParameter("M_ff", "must be symmetric positive definite");
-        const double c_scale = sys_.C_ff.cwiseAbs().maxCoeff();
-        symmetric_damping_ = (sys_.C_ff - sys_.C_ff.transpose()).cwiseAbs().maxCoeff() <= 1e-13 * c_scale;
+          nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
+          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()) {
         motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
-        ap_shape_.setZero(nc_, nd_);
-        for (int c = 0; c < nc_; ++c)
-            for (int d = 0; d < nd_; ++d)
-                if (contacts_[c].a_prescribed.size()) ap_shape_(c, d) = contacts_[c].a_prescribed.dot(drives_[d].shape);
-        make_signals();
     }
 
     SimulationOutput run();
 
 private:
-    void make_signals();
     ContactState& state_for(const std::vector<char>& active);
-    void build(ContactState& cs, const std::vector<char>& active);
-    StepWeights weights(const ContactState& cs, double h);
+    StepWeights weights(const ContactState& cs, double h) {
+        ++stats_.jacobian_evaluations;
+        return modal_.weights(cs, h);
+    }
     void motion_at(double t, std::vector<MotionSample>& out);
     const StepForcing& forcing(double t0, double t1);
     void full_step(const StepWeights& w, const Eigen::VectorXcd& z0, Eigen::VectorXcd& z1) const;
@@ -153,10 +113,9 @@ private:
     const double duration_;
     const Eigen::Index n_, m_;
     const int nd_, nc_;
-    Eigen::LLT<Eigen::MatrixXd> mass_;
-    bool symmetric_damping_ = false;         // C = C^T: V^-1 from L1-orthogonality (build())
-    Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
-    std::vector<Signal> signals_;
+    const ModalSystem modal_;
+    const std::vector<Signal>& signals_;
+    const Eigen::MatrixXd& ap_shape_;        // contacts x drives: a_prescribed . shape_d
     std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
 
     std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
@@ -179,174 +138,12 @@ private:
     long stalled_events_ = 0;
 };
 
-void ExactIntegrator::make_signals() {
-    double f_ref = 1.0;
-    for (const Drive& d : drives_) f_ref = std::max(f_ref, d.motion->max_frequency());
-    const double w = kTwoPi * f_ref;
-    for (int d = 0; d < nd_; ++d) {
-        const Eigen::VectorXd& shape = drives_[d].shape;
-        const double scale = std::max(drives_[d].motion->max_abs_value(), 1e-300);
-        const Eigen::VectorXd forces[3] = {-(sys_.K_fp * shape), -(sys_.C_fp * shape), -(sys_.M_fp * shape)};
-        for (int order = 0; order < 3; ++order) {
-            const bool through_contacts = order == 0 && nc_ && ap_shape_.col(d).cwiseAbs().maxCoeff() > 0.0;
-            if (!through_contacts && forces[order].cwiseAbs().maxCoeff() == 0.0) continue;
-            const double tolerance = kErrorShare * options_.rtol * scale * std::pow(w, order);
-            signals_.push_back({d, order, tolerance, forces[order]});
-        }
-    }
-}
-
 ContactState& ExactIntegrator::state_for(const std::vector<char>& active) {
     auto it = states_.find(active);
     if (it != states_.end()) return *it->second;
-    auto cs = std::make_unique<ContactState>();
-    build(*cs, active);
+    auto cs = std::make_unique<ContactState>(modal_.build(active));
     ++stats_.linear_setups;
     return *states_.emplace(active, std::move(cs)).first->second;
-}
-
-void ExactIntegrator::build(ContactState& cs, const std::vector<char>& active) {
-    const Eigen::Index n = n_, N = 2 * n_;
-    Eigen::MatrixXd K = sys_.K_ff;
-    Eigen::VectorXd constant_force = Eigen::VectorXd::Zero(n);   // -sum k gap0 a
-    Eigen::MatrixXd contact_drive = Eigen::MatrixXd::Zero(n, nd_);   // -sum k (ap.shape_d) a
-    Eigen::MatrixXd Kq_reaction = sys_.K_fp.transpose();          // d R / d q
-    Eigen::MatrixXd Ru = Eigen::MatrixXd::Zero(m_, 3 * nd_);
-    Eigen::VectorXd R0 = Eigen::VectorXd::Zero(m_);
-    for (int c = 0; c < nc_; ++c) {
-        if (!active[c]) continue;
-        const GapContact& g = contacts_[c];
-        K.noalias() += g.stiffness * g.a_free * g.a_free.transpose();
-        constant_force -= g.stiffness * g.gap0 * g.a_free;
-        for (int d = 0; d < nd_; ++d) contact_drive.col(d) -= g.stiffness * ap_shape_(c, d) * g.a_free;
-        if (g.a_prescribed.size()) {  // the reaction includes the contact force on the prescribed DOFs
-            Kq_reaction.noalias() += g.stiffness * g.a_prescribed * g.a_free.transpose();
-            R0 += g.stiffness * g.gap0 * g.a_prescribed;
-            for (int d = 0; d < nd_; ++d) Ru.col(3 * d) += g.stiffness * ap_shape_(c, d) * g.a_prescribed;
-        }
-    }
-    const Eigen::MatrixXd MinvK = mass_.solve(K), MinvC = mass_.solve(sys_.C_ff);
-    // Balanced as D A D^-1 with D = diag(w I, I), w^2 ~ the largest stiffness/mass ratio: the
-    // QR iteration converges reliably (unbalanced, stiff contacts put 1e9 against 1).
-    const double w = std::sqrt(std::max(MinvK.diagonal().cwiseAbs().maxCoeff(), 1e-300));
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
-    A.topRightCorner(n, n).setIdentity() *= w;
-    A.bottomLeftCorner(n, n) = -MinvK / w;
-    A.bottomRightCorner(n, n) = -MinvC;
-    Eigen::EigenSolver<Eigen::MatrixXd> es;
-    es.setMaxIterations(200 * N);
-    es.compute(A, true);
-    if (es.info() != Eigen::Success)
-        throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed (" +
-                                std::string(A.allFinite() ? "no convergence" : "non-finite entries") + ")");
-    const Eigen::VectorXcd lambda = es.eigenvalues();
-    Eigen::MatrixXcd V = es.eigenvectors();
-    V.topRows(n) /= w;  // undo the balancing: eigenvectors of A itself
-    // Keep one mode of each conjugate pair (weight 2) and every real mode (weight 1).
-    const double scale = lambda.cwiseAbs().maxCoeff();
-    std::vector<int> kept;
-    std::vector<double> weight;
-    std::vector<char> used(N, 0);
-    for (Eigen::Index j = 0; j < N; ++j) {
-        if (used[j]) continue;
-        used[j] = 1;
-        if (std::abs(lambda(j).imag()) <= 1e-12 * scale) {
-            kept.push_back(static_cast<int>(j)), weight.push_back(1.0);
-            continue;
-        }
-        Eigen::Index partner = -1;
-        for (Eigen::Index k = j + 1; k < N && partner < 0; ++k)
-            if (!used[k] && std::abs(lambda(k) - std::conj(lambda(j))) <= 1e-10 * scale) partner = k;
-        if (partner < 0) throw NotDiagonalizable("exact integrator: complex eigenvalue without its conjugate");
-        used[partner] = 1;
-        kept.push_back(static_cast<int>(lambda(j).imag() > 0 ? j : partner)), weight.push_back(2.0);
-    }
-    const Eigen::Index K_modes = static_cast<Eigen::Index>(kept.size());
-    cs.lambda.resize(K_modes);
-    cs.Vq.resize(n, K_modes), cs.Vv.resize(n, K_modes), cs.Vinv.resize(K_modes, N);
-    for (Eigen::Index k = 0; k < K_modes; ++k) {
-        const int j = kept[k];
-        cs.lambda(k) = lambda(j);
-        cs.Vq.col(k) = weight[k] * V.col(j).head(n);
-        cs.Vv.col(k) = weight[k] * V.col(j).tail(n);
-    }
-    if (symmetric_damping_) {
-        // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
-        // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
-        // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V.
-        const Eigen::MatrixXcd Mc = sys_.M_ff.cast<cplx>(), Cc = sys_.C_ff.cast<cplx>();
-        for (Eigen::Index k = 0; k < K_modes; ++k) {
-            const Eigen::VectorXcd x = V.col(kept[k]).head(n), y = V.col(kept[k]).tail(n);
-            const Eigen::VectorXcd top = Cc * x + Mc * y, bottom = Mc * x;
-            const cplx d = x.cwiseProduct(top).sum() + y.cwiseProduct(bottom).sum();  // v^T L1 v, no conjugate
-            cs.Vinv.row(k).head(n) = top.transpose() / d;
-            cs.Vinv.row(k).tail(n) = bottom.transpose() / d;
-        }
-    } else {
-        const Eigen::MatrixXcd Vinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(V).inverse();
-        for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vinv.row(k) = Vinv.row(kept[k]);
-    }
-    // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones).
-    Eigen::RowVectorXd column_sums = Eigen::RowVectorXd::Zero(N);
-    for (Eigen::Index k = 0; k < K_modes; ++k) column_sums += weight[k] * cs.Vinv.row(k).cwiseAbs();
-    const double condition = V.cwiseAbs().colwise().sum().maxCoeff() * column_sums.maxCoeff();
-    if (!(condition < kMaxCondition))
-        throw NotDiagonalizable("exact integrator: the system matrix has no well-conditioned eigenbasis (condition " +
-                                std::to_string(condition) +
-                                "; a free body or a critically damped mode); use method 'bdf'");
-    // Forcing enters the velocity equations through M^-1: z' = ... + Vinv [0; M^-1 f].
-    const Eigen::MatrixXcd Vinv_v = cs.Vinv.rightCols(n);
-    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
-    cs.G.resize(K_modes, ns);
-    for (Eigen::Index s = 0; s < ns; ++s) {
-        Eigen::VectorXd f = signals_[s].force;
-        if (signals_[s].order == 0) f += contact_drive.col(signals_[s].drive);
-        cs.G.col(s) = Vinv_v * mass_.solve(f).cast<cplx>();
-    }
-    cs.g0 = Vinv_v * mass_.solve(constant_force).cast<cplx>();
-
-    // Reactions R = M_pf q'' + C_pf v + K_pf q + M_pp x'' + C_pp x' + K_pp x + sum_closed k g a_p,
-    // with q'' = M^-1 (f - K_A q - C v).
-    const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
-    const Eigen::MatrixXd Rq = Kq_reaction - Mpf * MinvK, Rv = sys_.C_fp.transpose() - Mpf * MinvC;
-    cs.Rz = Rq.cast<cplx>() * cs.Vq + Rv.cast<cplx>() * cs.Vv;
-    for (int d = 0; d < nd_; ++d) {
-        const Eigen::VectorXd& shape = drives_[d].shape;
-        Ru.col(3 * d) += sys_.K_pp * shape + Mpf * mass_.solve(Eigen::VectorXd(-(sys_.K_fp * shape) + contact_drive.col(d)));
-        Ru.col(3 * d + 1) += sys_.C_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.C_fp * shape));
-        Ru.col(3 * d + 2) += sys_.M_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.M_fp * shape));
-    }
-    cs.Ru = Ru;
-    cs.R0 = R0 + Mpf * mass_.solve(constant_force);
-    cs.gaps.resize(2 * nc_, K_modes);
-    for (int c = 0; c < nc_; ++c) {
-        const Eigen::RowVectorXcd a = contacts_[c].a_free.transpose().cast<cplx>();
-        cs.gaps.row(2 * c) = a * cs.Vq;
-        cs.gaps.row(2 * c + 1) = a * cs.Vv;
-    }
-    cs.gaps_real.resize(2 * nc_, 2 * K_modes);
-    for (Eigen::Index j = 0; j < K_modes; ++j)  // Re(G z) = Re G Re z - Im G Im z
-        cs.gaps_real.col(2 * j) = cs.gaps.col(j).real(), cs.gaps_real.col(2 * j + 1) = -cs.gaps.col(j).imag();
-}
-
-StepWeights ExactIntegrator::weights(const ContactState& cs, double h) {
-    const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
-    StepWeights w;
-    w.decay.resize(K), w.forcing.resize(K, kNodes * ns), w.constant.resize(K);
-    cplx phi[kNodes + 1];
-    for (Eigen::Index j = 0; j < K; ++j) {
-        phi_functions(cs.lambda(j) * h, kNodes, phi);
-        w.decay(j) = phi[0];
-        double factorial = 1.0;
-        for (int i = 0; i < kNodes; ++i) {
-            if (i > 0) factorial *= i;
-            const cplx omega = h * factorial * phi[i + 1];
-            for (Eigen::Index s = 0; s < ns; ++s) w.forcing(j, i * ns + s) = omega * cs.G(j, s);
-        }
-        w.constant(j) = h * phi[1] * cs.g0(j);
-    }
-    ++stats_.jacobian_evaluations;
-    return w;
 }
 
 void ExactIntegrator::motion_at(double t, std::vector<MotionSample>& out) {
