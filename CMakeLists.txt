@@ -22,6 +22,7 @@ find_package(Spectra 1.0 REQUIRED)
 find_package(SUNDIALS 6 REQUIRED)
 find_package(CHOLMOD REQUIRED)   # cmake/FindCHOLMOD.cmake: SuiteSparse 5 ships no config
 find_package(OpenMP)
+find_package(BLAS REQUIRED)      # dgemm for the block eigen solver (OpenBLAS at run time, as CHOLMOD's)
 
 include(GNUInstallDirs)
 
@@ -35,7 +36,7 @@ target_include_directories(coilspring PUBLIC
 target_link_libraries(coilspring PUBLIC Eigen3::Eigen Spectra::Spectra
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband
-  CHOLMOD::CHOLMOD)
+  CHOLMOD::CHOLMOD BLAS::BLAS)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(coilspring PUBLIC OpenMP::OpenMP_CXX)
 endif()

@@ -2,8 +2,10 @@
 
 #include <cholmod.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "coilspring/errors.hpp"
 
@@ -13,6 +15,7 @@ struct CholmodSolver::Impl {
     mutable cholmod_common common;  // CHOLMOD's workspace: solves write to it
     cholmod_factor* factor = nullptr;
     Kind kind = Kind::llt;
+    Ordering ordering = Ordering::amd;
     int n = 0;
 
     Impl() {
@@ -57,9 +60,60 @@ cholmod_dense view_of(double* data, int rows, int cols) {
     return d;
 }
 
+// METIS nested-dissection ordering of A's graph with consecutive columns of identical pattern
+// merged into one vertex (for FE matrices: the DOFs of a node), expanded back to the columns.
+// Any permutation is valid: a poor grouping (e.g. an unsymmetric stored pattern) only costs
+// fill, never correctness. Returns false when METIS fails (the caller falls back to AMD).
+bool compressed_metis_ordering(const SparseMatrix& A, cholmod_common& c, std::vector<int>& perm) {
+    const int n = static_cast<int>(A.cols());
+    const int* p = A.outerIndexPtr();
+    const int* rows = A.innerIndexPtr();
+    std::vector<int> group(n), first;
+    first.reserve(n / 3 + 1);
+    for (int j = 0; j < n; ++j) {
+        const bool same = j > 0 && p[j + 1] - p[j] == p[j] - p[j - 1] && std::equal(rows + p[j], rows + p[j + 1], rows + p[j - 1]);
+        if (!same) first.push_back(j);
+        group[j] = static_cast<int>(first.size()) - 1;
+    }
+    const int ng = static_cast<int>(first.size());
+    first.push_back(n);
+    // Lower triangle of the group graph (CHOLMOD symmetrizes it).
+    std::vector<int> gp(ng + 1, 0), gi;
+    gi.reserve(A.nonZeros() / 9 + ng);
+    std::vector<int> mark(ng, -1);
+    for (int g = 0; g < ng; ++g) {
+        const int j = first[g];
+        const size_t begin = gi.size();
+        for (int q = p[j]; q < p[j + 1]; ++q) {
+            const int h = group[rows[q]];
+            if (h >= g && mark[h] != g) mark[h] = g, gi.push_back(h);
+        }
+        std::sort(gi.begin() + begin, gi.end());
+        gp[g + 1] = static_cast<int>(gi.size());
+    }
+    cholmod_sparse graph{};
+    graph.nrow = graph.ncol = ng;
+    graph.nzmax = gi.size();
+    graph.p = gp.data();
+    graph.i = gi.data();
+    graph.stype = -1;
+    graph.itype = CHOLMOD_INT;
+    graph.xtype = CHOLMOD_PATTERN;
+    graph.dtype = CHOLMOD_DOUBLE;
+    graph.sorted = 1;
+    graph.packed = 1;
+    std::vector<int> group_perm(ng);
+    if (!cholmod_metis(&graph, nullptr, 0, 0, group_perm.data(), &c) || c.status < CHOLMOD_OK) return false;
+    perm.clear();
+    perm.reserve(n);
+    for (int g : group_perm)
+        for (int j = first[g]; j < first[g + 1]; ++j) perm.push_back(j);
+    return static_cast<int>(perm.size()) == n;
+}
+
 }  // namespace
 
-CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind) : impl_(std::make_unique<Impl>()) {
+CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering ordering) : impl_(std::make_unique<Impl>()) {
     if (A_in.rows() != A_in.cols() || A_in.rows() == 0)
         throw InvalidParameter("matrix", "must be square and non-empty, got " + std::to_string(A_in.rows()) + " x " +
                                              std::to_string(A_in.cols()));
@@ -84,7 +138,19 @@ CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind) : impl_(std::m
     }
     c.quick_return_if_not_posdef = 1;
     cholmod_sparse view = view_of(*A);
-    impl_->factor = cholmod_analyze(&view, &c);
+    if (ordering == Ordering::automatic)
+        ordering = impl_->n >= kMetisMinRows ? Ordering::metis : Ordering::amd;
+    std::vector<int> perm;
+    if (ordering == Ordering::metis && !compressed_metis_ordering(*A, c, perm)) ordering = Ordering::amd;
+    impl_->ordering = ordering;
+    c.nmethods = 1;
+    if (ordering == Ordering::metis) {
+        c.method[0].ordering = CHOLMOD_GIVEN;  // CHOLMOD still postorders it by the elimination tree
+        impl_->factor = cholmod_analyze_p(&view, perm.data(), nullptr, 0, &c);
+    } else {
+        c.method[0].ordering = CHOLMOD_AMD;
+        impl_->factor = cholmod_analyze(&view, &c);
+    }
     if (!impl_->factor || c.status < CHOLMOD_OK)
         throw SolverError("CHOLMOD analysis failed (status " + std::to_string(c.status) + ")");
     cholmod_factorize(&view, impl_->factor, &c);
@@ -104,6 +170,7 @@ CholmodSolver::CholmodSolver(CholmodSolver&&) noexcept = default;
 CholmodSolver& CholmodSolver::operator=(CholmodSolver&&) noexcept = default;
 
 CholmodSolver::Kind CholmodSolver::kind() const { return impl_->kind; }
+CholmodSolver::Ordering CholmodSolver::ordering() const { return impl_->ordering; }
 int CholmodSolver::rows() const { return impl_->n; }
 
 double CholmodSolver::factor_nonzeros() const {

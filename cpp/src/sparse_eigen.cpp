@@ -8,7 +8,10 @@
 #include <optional>
 #include <string>
 
+#include "blas_products.hpp"
+#include "coilspring/block_lanczos.hpp"
 #include "coilspring/errors.hpp"
+#include "coilspring/symmetric_product.hpp"
 
 namespace coilspring {
 namespace {
@@ -55,6 +58,7 @@ void validate(const SparseMatrix& K, const SparseMatrix& M, const EigenRequest& 
     if (!std::isfinite(r.shift_hz)) throw InvalidParameter("shift_hz", "must be finite");
     if (!(r.tolerance > 0.0 && r.tolerance < 1e-2)) throw InvalidParameter("tolerance", "must be in (0, 1e-2)");
     if (r.max_iterations < 1) throw InvalidParameter("max_iterations", "must be >= 1");
+    if (r.block_size < 0) throw InvalidParameter("block_size", "must be >= 0 (0: automatic)");
 }
 
 struct RitzPairs {
@@ -62,7 +66,7 @@ struct RitzPairs {
     Eigen::MatrixXd vectors;
 };
 
-RitzPairs lanczos(CholmodShiftInvert& op, const SparseMatrix& M, double sigma, int nev, const EigenRequest& r) {
+RitzPairs spectra_lanczos(CholmodShiftInvert& op, const SparseMatrix& M, double sigma, int nev, const EigenRequest& r) {
     using BOp = Spectra::SparseSymMatProd<double>;
     BOp bop(M);
     const int n = static_cast<int>(M.rows());
@@ -77,15 +81,142 @@ RitzPairs lanczos(CholmodShiftInvert& op, const SparseMatrix& M, double sigma, i
     return {eigs.eigenvalues(), eigs.eigenvectors()};
 }
 
+// Spectra's single-vector Lanczos: `count` modes, or a growing request (12, 24, 48, ...) until
+// one lies above lambda_max.
+RitzPairs spectra_path(CholmodShiftInvert& op, const SparseMatrix& M, double sigma, double lambda_max,
+                       const EigenRequest& request) {
+    const int n = static_cast<int>(M.rows());
+    if (request.count > 0) return spectra_lanczos(op, M, sigma, request.count, request);
+    int nev = std::min(12, n - 2);
+    for (;;) {
+        RitzPairs pairs = spectra_lanczos(op, M, sigma, nev, request);
+        if (pairs.values.maxCoeff() > lambda_max || nev >= n - 2) return pairs;
+        nev = std::min(2 * nev, n - 2);
+    }
+}
+
+int automatic_block_size(const EigenRequest& r) { return r.count > 0 && r.count < 12 ? 8 : 16; }
+
+// Rayleigh-Ritz on the span of X with K and M: exact M-orthonormality, also for clusters, and
+// the residual |K x - w^2 M x| / |K x| of every pair. Fills `out`; returns false with the reason
+// when the step fails or a residual exceeds kMaxResidual.
+bool rayleigh_ritz(const SparseMatrix& K, const SparseMatrix& M, const Eigen::MatrixXd& X, double lambda_max,
+                   EigenSolution& out, std::string& failure) {
+    const Eigen::MatrixXd KX = symmetric_product(K, X);
+    const Eigen::MatrixXd MX = symmetric_product(M, X);
+    Eigen::MatrixXd Kr = blas::at_b(X, KX), Mr = blas::at_b(X, MX);
+    Kr = 0.5 * (Kr + Kr.transpose()).eval();
+    Mr = 0.5 * (Mr + Mr.transpose()).eval();
+    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> small(Kr, Mr);
+    if (small.info() != Eigen::Success) {
+        failure = "Rayleigh-Ritz step failed (Ritz vectors dependent)";
+        return false;
+    }
+    const Eigen::VectorXd lambda = small.eigenvalues();
+    const Eigen::MatrixXd Y = small.eigenvectors();
+
+    int keep = static_cast<int>(lambda.size());
+    if (lambda_max > 0.0)
+        keep = static_cast<int>(std::count_if(lambda.data(), lambda.data() + lambda.size(),
+                                              [&](double l) { return l <= lambda_max; }));
+    const Eigen::MatrixXd KV = blas::a_b(KX, Y.leftCols(keep)), MV = blas::a_b(MX, Y.leftCols(keep));
+    Eigen::VectorXd residuals(keep), frequencies(keep);
+    for (int j = 0; j < keep; ++j) {
+        frequencies(j) = std::sqrt(std::max(lambda(j), 0.0)) / kTwoPi;
+        const double kn = KV.col(j).norm();
+        const double rn = (KV.col(j) - lambda(j) * MV.col(j)).norm();
+        residuals(j) = kn > 0.0 ? rn / kn : rn;
+    }
+    for (int j = 0; j < keep; ++j)
+        if (!(residuals(j) <= kMaxResidual) && std::abs(lambda(j)) > 1e-8 * std::abs(lambda(keep - 1))) {
+            failure = "eigenpair " + std::to_string(j) + " has residual " + std::to_string(residuals(j)) + " > 1e-6";
+            return false;
+        }
+    out.eigenvalues = lambda.head(keep);
+    out.vectors = blas::a_b(X, Y.leftCols(keep));
+    out.frequencies_hz = frequencies;
+    out.residuals = residuals;
+    return true;
+}
+
+EigenSolution solve_on_factor(const SparseMatrix& K, const SparseMatrix& M, const CholmodSolver& solver, double sigma,
+                              const EigenRequest& request, const ProgressCallback& progress) {
+    const int n = static_cast<int>(K.rows());
+    const blas::SerialEigen serial;  // threads: OpenBLAS's only (blas_products.hpp)
+    EigenSolution out;
+    out.shift = sigma;
+    report_progress(progress, 0.3, "Lanczos iterations");
+    const double lambda_max = request.max_frequency_hz > 0.0
+                                  ? (kTwoPi * request.max_frequency_hz) * (kTwoPi * request.max_frequency_hz)
+                                  : 0.0;
+    using Method = EigenRequest::Method;
+    const bool block = request.method == Method::block_lanczos ||
+                       (request.method == Method::automatic && n >= kBlockLanczosMinRows);
+    std::string block_failure;
+    if (block) {
+        BlockLanczosRequest br;
+        br.sigma = sigma;
+        br.count = request.count;
+        br.max_eigenvalue = lambda_max;
+        br.block_size = request.block_size > 0 ? request.block_size : automatic_block_size(request);
+        br.tolerance = request.tolerance;
+        ProgressCallback sub;
+        if (progress) sub = [&](double f, const std::string& stage) { return progress(0.3 + 0.6 * f, stage); };
+        const BlockLanczosResult res = block_shift_invert_lanczos(
+            [&](const Eigen::MatrixXd& B) { return solver.solve(B); },
+            [&](const Eigen::MatrixXd& X) { return symmetric_product(M, X); }, n, br, sub);
+        out.operator_applications = res.operator_applications;
+        out.block_solves = res.block_solves;
+        if (res.converged) {
+            report_progress(progress, 0.9, "Rayleigh-Ritz refinement");
+            // One more operator application to the Ritz vectors before the Rayleigh-Ritz step on
+            // K and M: the Lanczos residual is small in the M-norm, but the start block's
+            // high-frequency content left in the Ritz vectors is amplified by K (|K x - w^2 M x|
+            // of 1e-6..3e-6 measured on the solid spring). For y = A x,
+            // K y - lambda M y = -(lambda - sigma) M (A x - theta x), which the Lanczos test bounds.
+            const Eigen::MatrixXd X = solver.solve(Eigen::MatrixXd(symmetric_product(M, res.vectors)));
+            out.operator_applications += static_cast<int>(X.cols());
+            out.block_solves++;
+            if (rayleigh_ritz(K, M, X, lambda_max, out, block_failure)) {
+                out.method = "block Lanczos (block " + std::to_string(br.block_size) + ", basis " +
+                             std::to_string(res.basis_size) + ")";
+                report_progress(progress, 1.0, "eigen analysis done");
+                return out;
+            }
+            block_failure = "block Lanczos: " + block_failure;
+        } else {
+            block_failure = res.failure;
+        }
+        if (request.method == Method::block_lanczos) throw SolverError(block_failure);
+    }
+
+    CholmodShiftInvert op(solver, sigma, progress);
+    RitzPairs pairs;
+    try {
+        pairs = spectra_path(op, M, sigma, lambda_max, request);
+    } catch (const SolverError& e) {
+        if (block_failure.empty()) throw;
+        throw SolverError(block_failure + "; then Spectra Lanczos: " + e.what());
+    }
+    out.operator_applications += op.applications();
+    out.block_solves += op.applications();
+    report_progress(progress, 0.9, "Rayleigh-Ritz refinement");
+    std::string failure;
+    if (!rayleigh_ritz(K, M, pairs.vectors, lambda_max, out, failure))
+        throw SolverError(block_failure.empty() ? failure : block_failure + "; then Spectra Lanczos: " + failure);
+    out.method = block_failure.empty() ? "Lanczos (Spectra)" : "Lanczos (Spectra) after " + block_failure;
+    report_progress(progress, 1.0, "eigen analysis done");
+    return out;
+}
+
 }  // namespace
 
 EigenSolution solve_eigen(const SparseMatrix& K, const SparseMatrix& M, const EigenRequest& request,
                           const ProgressCallback& progress) {
     validate(K, M, request);
-    const int n = static_cast<int>(K.rows());
     report_progress(progress, 0.0, "factorizing K - sigma M");
 
-    EigenSolution out;
+    int factorizations = 0;
     std::optional<CholmodSolver> solver;
     double sigma = 0.0;
     if (request.shift_hz < 0.0) {
@@ -95,69 +226,27 @@ EigenSolution solve_eigen(const SparseMatrix& K, const SparseMatrix& M, const Ei
             // K singular (free body, rigid modes at 0): shift slightly below zero.
             sigma = -(kTwoPi * 1.0) * (kTwoPi * 1.0);
             solver.emplace(SparseMatrix(K - sigma * M), CholmodSolver::Kind::llt);
-            out.factorizations++;
+            factorizations++;
         }
     } else {
         sigma = (kTwoPi * request.shift_hz) * (kTwoPi * request.shift_hz);
         solver.emplace(SparseMatrix(K - sigma * M),
                        sigma == 0.0 ? CholmodSolver::Kind::llt : CholmodSolver::Kind::ldlt);
     }
-    out.factorizations++;
-    out.shift = sigma;
-    report_progress(progress, 0.3, "Lanczos iterations");
-
-    CholmodShiftInvert op(*solver, sigma, progress);
-    const double lambda_max = request.max_frequency_hz > 0.0
-                                  ? (kTwoPi * request.max_frequency_hz) * (kTwoPi * request.max_frequency_hz)
-                                  : 0.0;
-    RitzPairs pairs;
-    if (request.count > 0) {
-        pairs = lanczos(op, M, sigma, request.count, request);
-    } else {
-        // Unknown number of modes below f_max: grow the request until one lies above it.
-        int nev = std::min(12, n - 2);
-        for (;;) {
-            pairs = lanczos(op, M, sigma, nev, request);
-            if (pairs.values.maxCoeff() > lambda_max || nev >= n - 2) break;
-            nev = std::min(2 * nev, n - 2);
-        }
-    }
-    out.operator_applications = op.applications();
-    report_progress(progress, 0.9, "Rayleigh-Ritz refinement");
-
-    // Rayleigh-Ritz on the converged subspace: exact M-orthonormality, also for clusters.
-    Eigen::MatrixXd X = pairs.vectors;
-    const Eigen::MatrixXd KX = K.selfadjointView<Eigen::Lower>() * X;
-    const Eigen::MatrixXd MX = M.selfadjointView<Eigen::Lower>() * X;
-    Eigen::MatrixXd Kr = X.transpose() * KX, Mr = X.transpose() * MX;
-    Kr = 0.5 * (Kr + Kr.transpose()).eval();
-    Mr = 0.5 * (Mr + Mr.transpose()).eval();
-    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> small(Kr, Mr);
-    if (small.info() != Eigen::Success) throw SolverError("Rayleigh-Ritz step failed (Ritz vectors dependent)");
-    Eigen::VectorXd lambda = small.eigenvalues();
-    const Eigen::MatrixXd Y = small.eigenvectors();
-
-    int keep = static_cast<int>(lambda.size());
-    if (lambda_max > 0.0)
-        keep = static_cast<int>(std::count_if(lambda.data(), lambda.data() + lambda.size(),
-                                              [&](double l) { return l <= lambda_max; }));
-    out.eigenvalues = lambda.head(keep);
-    out.vectors = X * Y.leftCols(keep);
-    const Eigen::MatrixXd KV = KX * Y.leftCols(keep), MV = MX * Y.leftCols(keep);
-    out.frequencies_hz.resize(keep);
-    out.residuals.resize(keep);
-    for (int j = 0; j < keep; ++j) {
-        out.frequencies_hz(j) = std::sqrt(std::max(lambda(j), 0.0)) / kTwoPi;
-        const double kn = KV.col(j).norm();
-        const double rn = (KV.col(j) - lambda(j) * MV.col(j)).norm();
-        out.residuals(j) = kn > 0.0 ? rn / kn : rn;
-    }
-    for (int j = 0; j < keep; ++j)
-        if (!(out.residuals(j) <= kMaxResidual) && std::abs(lambda(j)) > 1e-8 * std::abs(lambda(keep - 1)))
-            throw SolverError("eigenpair " + std::to_string(j) + " has residual " + std::to_string(out.residuals(j)) +
-                              " > 1e-6");
-    report_progress(progress, 1.0, "eigen analysis done");
+    factorizations++;
+    EigenSolution out = solve_on_factor(K, M, *solver, sigma, request, progress);
+    out.factorizations = factorizations;
     return out;
+}
+
+EigenSolution solve_eigen(const SparseMatrix& K, const SparseMatrix& M, const CholmodSolver& factor, double sigma,
+                          const EigenRequest& request, const ProgressCallback& progress) {
+    validate(K, M, request);
+    if (factor.rows() != K.rows())
+        throw InvalidParameter("factor", "has " + std::to_string(factor.rows()) + " rows, K has " +
+                                             std::to_string(K.rows()));
+    if (!std::isfinite(sigma)) throw InvalidParameter("sigma", "must be finite");
+    return solve_on_factor(K, M, factor, sigma, request, progress);
 }
 
 }  // namespace coilspring

@@ -5,6 +5,14 @@
 //             such as K - sigma M with a shift inside the spectrum, and gives the inertia
 //             (number of negative pivots = number of eigenvalues below sigma, Sylvester).
 // CHOLMOD reads only the lower triangle, so a full or a lower-stored matrix both work.
+//
+// Fill-reducing ordering (Ordering::automatic): AMD below kMetisMinRows rows, METIS from there
+// on. Measured on the solid spring (2 cores): at 59k rows AMD's analysis takes 0.15 s against
+// 0.5 s for METIS and the factors cost the same (13.7 vs 13.1 GFlop, 1.0-1.2 s); at 164k rows
+// METIS halves the work (94 vs 189 GFlop, 4.7 vs 8.4 s, 95M vs 128M entries in L). CHOLMOD's
+// default tries both (AMD, then METIS when AMD's flop count per entry is high) and pays both
+// analyses. METIS here runs on the compressed graph: consecutive columns with the same pattern
+// (the 3 DOFs of a node) become one vertex, which makes it 2x cheaper (1.0 vs 1.6 s at 164k).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
@@ -16,10 +24,13 @@ using SparseMatrix = Eigen::SparseMatrix<double>;  // column-major, int indices
 class CholmodSolver {
 public:
     enum class Kind { llt, ldlt };
+    enum class Ordering { automatic, amd, metis };
+    static constexpr int kMetisMinRows = 100000;
 
     // Throws InvalidParameter for a non-square or non-finite matrix, SolverError when the
     // factorization fails (not positive definite for llt, zero pivot for ldlt).
-    explicit CholmodSolver(const SparseMatrix& A_symmetric, Kind kind = Kind::llt);
+    explicit CholmodSolver(const SparseMatrix& A_symmetric, Kind kind = Kind::llt,
+                           Ordering ordering = Ordering::automatic);
     ~CholmodSolver();
     CholmodSolver(CholmodSolver&&) noexcept;
     CholmodSolver& operator=(CholmodSolver&&) noexcept;
@@ -34,6 +45,7 @@ public:
     Kind kind() const;
     int rows() const;
     double factor_nonzeros() const;  // entries of L
+    Ordering ordering() const;       // the one used (amd or metis)
     // ldlt only: number of negative entries of D (inertia); throws SolverError for llt.
     int negative_pivots() const;
 
