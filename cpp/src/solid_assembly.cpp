@@ -167,4 +167,95 @@ TieTransformation rigid_tie_transformation(const Eigen::MatrixXd& nodes, const s
     return out;
 }
 
+TiedBlocks tie_reduce(const SparseMatrix& A, const TieTransformation& tie) {
+    const int nfull = static_cast<int>(A.rows()), nr = static_cast<int>(tie.T.cols()), nf = tie.free_dofs;
+    const int nm = nr - nf;
+    if (A.cols() != nfull || tie.T.rows() != nfull)
+        throw InvalidParameter("A", "must be square with as many rows as T (" + std::to_string(tie.T.rows()) + ")");
+    if (!A.isCompressed()) throw InvalidParameter("A", "must be compressed");
+    std::vector<int> free_of(nfull, -1);  // reduced index of an untied DOF
+    for (size_t k = 0; k < tie.free_nodes.size(); ++k)
+        for (int c = 0; c < 3; ++c) free_of[3 * tie.free_nodes[k] + c] = static_cast<int>(3 * k + c);
+    const SparseMatrix Tt = tie.T.transpose();  // column r = row r of T
+    const int* ao = A.outerIndexPtr();
+    const int* ai = A.innerIndexPtr();
+    const double* av = A.valuePtr();
+
+    TiedBlocks out;
+    {  // Free block: A's untied rows and columns, renumbered (monotone, so rows stay sorted).
+        std::vector<int> outer(nf + 1, 0), inner;
+        std::vector<double> values;
+        inner.reserve(A.nonZeros());
+        values.reserve(A.nonZeros());
+        int J = 0;
+        for (int r = 0; r < nfull; ++r) {
+            if (free_of[r] < 0) continue;
+            for (int p = ao[r]; p < ao[r + 1]; ++p)
+                if (free_of[ai[p]] >= 0) inner.push_back(free_of[ai[p]]), values.push_back(av[p]);
+            outer[++J] = static_cast<int>(inner.size());
+        }
+        out.free.resize(nf, nf);
+        out.free.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+        std::copy(outer.begin(), outer.end(), out.free.outerIndexPtr());
+        std::copy(inner.begin(), inner.end(), out.free.innerIndexPtr());
+        std::copy(values.begin(), values.end(), out.free.valuePtr());
+    }
+    {  // Border: Y = A T(:, masters) over the tied columns, then T^T Y; structure tracked.
+        Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(nfull, nm);
+        std::vector<char> y_struct(static_cast<size_t>(nfull) * nm, 0);
+        for (int s = 0; s < nfull; ++s) {
+            if (free_of[s] >= 0) continue;
+            for (SparseMatrix::InnerIterator t(Tt, s); t; ++t) {
+                const int k = static_cast<int>(t.row()) - nf;
+                if (k < 0) continue;
+                for (int p = ao[s]; p < ao[s + 1]; ++p) {
+                    Y(ai[p], k) += av[p] * t.value();
+                    y_struct[static_cast<size_t>(k) * nfull + ai[p]] = 1;
+                }
+            }
+        }
+        Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(nr, nm);
+        std::vector<char> z_struct(static_cast<size_t>(nr) * nm, 0);
+        for (int i = 0; i < nfull; ++i)
+            for (SparseMatrix::InnerIterator t(Tt, i); t; ++t)
+                for (int k = 0; k < nm; ++k)
+                    if (y_struct[static_cast<size_t>(k) * nfull + i]) {
+                        Z(t.row(), k) += t.value() * Y(i, k);
+                        z_struct[static_cast<size_t>(k) * nr + t.row()] = 1;
+                    }
+        std::vector<Eigen::Triplet<double>> entries;
+        for (int k = 0; k < nm; ++k)
+            for (int q = 0; q < nr; ++q)
+                if (z_struct[static_cast<size_t>(k) * nr + q]) entries.emplace_back(q, k, Z(q, k));
+        out.border.resize(nr, nm);
+        out.border.setFromTriplets(entries.begin(), entries.end());
+    }
+    return out;
+}
+
+SparseMatrix TiedBlocks::assemble() const {
+    const int nf = static_cast<int>(free.cols()), nr = static_cast<int>(border.rows());
+    const int nm = static_cast<int>(border.cols());
+    const SparseMatrix border_rows = SparseMatrix(border.topRows(nf)).transpose();  // nm x nf: column J -> masters
+    SparseMatrix R(nr, nr);
+    R.resizeNonZeros(free.nonZeros() + 2 * border_rows.nonZeros() + (border.nonZeros() - border_rows.nonZeros()));
+    int* outer = R.outerIndexPtr();
+    int* inner = R.innerIndexPtr();
+    double* value = R.valuePtr();
+    int pos = 0;
+    outer[0] = 0;
+    for (int J = 0; J < nf; ++J) {
+        for (SparseMatrix::InnerIterator it(free, J); it; ++it) inner[pos] = it.row(), value[pos++] = it.value();
+        for (SparseMatrix::InnerIterator it(border_rows, J); it; ++it)
+            inner[pos] = nf + it.row(), value[pos++] = it.value();
+        outer[J + 1] = pos;
+    }
+    for (int k = 0; k < nm; ++k) {
+        for (SparseMatrix::InnerIterator it(border, k); it; ++it) inner[pos] = it.row(), value[pos++] = it.value();
+        outer[nf + k + 1] = pos;
+    }
+    if (pos != R.nonZeros()) throw SolverError("internal: tied matrix assembly miscounted its entries");
+    return R;
+}
+
 }  // namespace coilspring

@@ -35,14 +35,34 @@ SolidModel::SolidModel(const SpringSpec& spec, const SolidMeshOptions& mesh_opti
     report_progress(progress, 0.7, "seat ties");
     const TieTransformation tie = rigid_tie_transformation(
         mesh_.nodes, {RigidTie{mesh_.bottom_seat, mesh_.bottom_master}, RigidTie{mesh_.top_seat, mesh_.top_master}});
-    T_ = tie.T;
     free_dofs_ = tie.free_dofs;
-    const SparseMatrix Tt = T_.transpose();
-    Kr_ = Tt * (K_ * T_);
-    Mr_ = Tt * (M_ * T_);
+    // T^T K T in blocks (solid_assembly.hpp): the free block is what the static and modal solves
+    // factorize, so it is kept as a matrix of its own; the whole reduced matrices are assembled
+    // only when asked for (reduced_stiffness(), reduced_mass()).
+    TiedBlocks k = tie_reduce(K_, tie), m = tie_reduce(M_, tie);
+    Kff_ = std::move(k.free);
+    Kb_ = std::move(k.border);
+    Mff_ = std::move(m.free);
+    Mb_ = std::move(m.border);
+    T_ = tie.T;
     timings_.reduction_seconds = seconds_since(t0);
     stress_ = std::make_unique<StressRecovery>(mesh_, spec.material);
     report_progress(progress, 1.0, "solid model ready");
+}
+
+const SparseMatrix& SolidModel::reduced_stiffness() const {
+    if (!Kr_) Kr_ = std::make_unique<SparseMatrix>(TiedBlocks{Kff_, Kb_}.assemble());
+    return *Kr_;
+}
+
+const SparseMatrix& SolidModel::reduced_mass() const {
+    if (!Mr_) Mr_ = std::make_unique<SparseMatrix>(TiedBlocks{Mff_, Mb_}.assemble());
+    return *Mr_;
+}
+
+const CholmodSolver& SolidModel::free_solver() const {
+    if (!free_solver_) free_solver_ = std::make_unique<CholmodSolver>(Kff_);
+    return *free_solver_;
 }
 
 std::vector<int> SolidModel::master_dofs() const {
@@ -76,19 +96,14 @@ Eigen::VectorXd SolidModel::expand(const Eigen::VectorXd& reduced) const {
 StaticSolution SolidModel::static_response(const MasterVector& xm) const {
     if (!xm.allFinite()) throw InvalidParameter("master_displacement", "must be finite");
     const int nf = free_dofs_;
-    if (!free_solver_) {
-        const SparseMatrix Kff = Kr_.topLeftCorner(nf, nf);
-        free_solver_ = std::make_unique<CholmodSolver>(Kff);
-    }
-    const SparseMatrix Kfb = Kr_.block(0, nf, nf, 12);
-    const Eigen::VectorXd uf = free_solver_->solve(Eigen::VectorXd(-(Kfb * xm)));
+    const SparseMatrix Kfb = Kb_.topRows(nf);
+    const Eigen::VectorXd uf = free_solver().solve(Eigen::VectorXd(-(Kfb * xm)));
     Eigen::VectorXd ur(nf + 12);
     ur.head(nf) = uf;
     ur.tail(12) = xm;
     StaticSolution s;
     s.displacement = T_ * ur;
-    const SparseMatrix Kb = Kr_.bottomRows(12);
-    s.reactions = Kb * ur;
+    s.reactions = Kb_.transpose() * ur;  // master rows of T^T K T = its master columns, transposed
     return s;
 }
 
@@ -106,10 +121,17 @@ StaticStiffness SolidModel::static_stiffness() const {
 }
 
 SolidModes SolidModel::modes(const EigenRequest& request, const ProgressCallback& progress) const {
-    const int nf = free_dofs_;
-    const SparseMatrix Kff = Kr_.topLeftCorner(nf, nf), Mff = Mr_.topLeftCorner(nf, nf);
     SolidModes m;
-    m.eigen = solve_eigen(Kff, Mff, request, progress);
+    if (request.shift_hz < 0.0) {
+        // Automatic shift: sigma = 0 (K_ff is positive definite with both seats held), on the
+        // LL^T of K_ff that static solves use as well (made here when none exists yet).
+        report_progress(progress, 0.0, "factorizing K_ff");
+        const bool had_factor = static_cast<bool>(free_solver_);
+        m.eigen = solve_eigen(Kff_, Mff_, free_solver(), 0.0, request, progress);
+        m.eigen.factorizations = had_factor ? 0 : 1;
+    } else {
+        m.eigen = solve_eigen(Kff_, Mff_, request, progress);
+    }
     const int nm = static_cast<int>(m.eigen.frequencies_hz.size());
     m.shapes.resize(3 * mesh_.node_count(), nm);
     m.energy_fractions.resize(nm, 3);

@@ -119,6 +119,39 @@ TEST_CASE("Solid model: mass of the wire and rigid-body modes of the free K", "[
     CHECK(model.master_dofs().front() == model.free_dof_count());
 }
 
+TEST_CASE("Solid model: seat ties by blocks equal the sparse products T^T K T and T^T M T", "[solid]") {
+    const SolidModel& model = coarse_paper();
+    const SparseMatrix& T = model.tie_transformation();
+    const SparseMatrix Tt = T.transpose();
+    const int nf = model.free_dof_count();
+    for (int which = 0; which < 2; ++which) {
+        const SparseMatrix& A = which == 0 ? model.stiffness() : model.mass();
+        const SparseMatrix& R = which == 0 ? model.reduced_stiffness() : model.reduced_mass();
+        const SparseMatrix& F = which == 0 ? model.free_stiffness() : model.free_mass();
+        const SparseMatrix ref = Tt * (A * T);
+        REQUIRE(R.rows() == ref.rows());
+        REQUIRE(R.nonZeros() == ref.nonZeros());
+        double scale = 0.0, worst = 0.0;
+        bool same_pattern = true;
+        for (int c = 0; c < ref.outerSize(); ++c) {
+            SparseMatrix::InnerIterator a(R, c), b(ref, c);
+            for (; a && b; ++a, ++b) {
+                same_pattern = same_pattern && a.row() == b.row();
+                scale = std::max(scale, std::abs(b.value()));
+                worst = std::max(worst, std::abs(a.value() - b.value()));
+            }
+            same_pattern = same_pattern && !a && !b;
+        }
+        CHECK(same_pattern);
+        CHECK(worst <= 1e-13 * scale);
+        // The free block is a renumbered copy: bit for bit the product's.
+        const SparseMatrix ref_free = ref.topLeftCorner(nf, nf);
+        CHECK(F.nonZeros() == ref_free.nonZeros());
+        CHECK((Eigen::MatrixXd(F.col(0)) - Eigen::MatrixXd(ref_free.col(0))).cwiseAbs().maxCoeff() == 0.0);
+        CHECK(SparseMatrix(F - ref_free).coeffs().cwiseAbs().maxCoeff() == 0.0);
+    }
+}
+
 TEST_CASE("Solid model: static axial stiffness within 3 % of the classical rate, equilibrium of reactions", "[solid]") {
     const SpringSpec spec = paper_spring();
     const SolidModel& model = coarse_paper();

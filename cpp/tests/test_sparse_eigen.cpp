@@ -128,6 +128,38 @@ TEST_CASE("CholmodSolver LL^T rejects an indefinite matrix; LDL^T solves it and 
     CHECK_THROWS_AS(CholmodSolver(b.K).negative_pivots(), SolverError);
 }
 
+TEST_CASE("CholmodSolver: AMD and METIS (on the node graph) orderings give the same solution", "[sparse]") {
+    // 3 DOFs per node with full 3x3 blocks (as in solid FE matrices): kron(Laplacian, B).
+    const int N = 25;
+    const SparseMatrix L = laplacian_2d(N);
+    const double B[3][3] = {{4, 1, 1}, {1, 4, 1}, {1, 1, 4}};  // SPD
+    std::vector<Eigen::Triplet<double>> t;
+    for (int c = 0; c < L.outerSize(); ++c)
+        for (SparseMatrix::InnerIterator it(L, c); it; ++it)
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) t.emplace_back(3 * it.row() + a, 3 * c + b, it.value() * B[a][b]);
+    SparseMatrix A(3 * N * N, 3 * N * N);
+    A.setFromTriplets(t.begin(), t.end());
+    const Eigen::VectorXd x_true = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 1.0);
+    const Eigen::VectorXd rhs = A * x_true;
+    const CholmodSolver amd(A, CholmodSolver::Kind::llt, CholmodSolver::Ordering::amd);
+    const CholmodSolver metis(A, CholmodSolver::Kind::llt, CholmodSolver::Ordering::metis);
+    const CholmodSolver automatic(A);
+    CHECK(amd.ordering() == CholmodSolver::Ordering::amd);
+    CHECK(metis.ordering() == CholmodSolver::Ordering::metis);
+    CHECK(automatic.ordering() == CholmodSolver::Ordering::amd);  // below kMetisMinRows
+    CHECK((amd.solve(rhs) - x_true).norm() < 1e-10 * x_true.norm());
+    CHECK((metis.solve(rhs) - x_true).norm() < 1e-10 * x_true.norm());
+    // LDL^T with METIS: the inertia is the closed-form count (eigenvalues of kron(L, B) are
+    // lambda_L * {6, 3, 3}), whatever the ordering.
+    const double sigma = 6.1234;
+    int below = 0;
+    for (double l : laplacian_2d_eigenvalues(N)) below += (6 * l < sigma) + 2 * (3 * l < sigma);
+    const SparseMatrix shifted = A - sigma * identity(static_cast<int>(A.rows()));
+    CHECK(CholmodSolver(shifted, CholmodSolver::Kind::ldlt, CholmodSolver::Ordering::metis).negative_pivots() == below);
+    CHECK(CholmodSolver(shifted, CholmodSolver::Kind::ldlt, CholmodSolver::Ordering::amd).negative_pivots() == below);
+}
+
 TEST_CASE("CholmodSolver rejects bad input", "[sparse]") {
     SparseMatrix rect(3, 4);
     CHECK_THROWS_AS(CholmodSolver(rect), InvalidParameter);

@@ -53,8 +53,10 @@ public:
     const SparseMatrix& stiffness() const { return K_; }   // full, node DOFs
     const SparseMatrix& mass() const { return M_; }
     const SparseMatrix& tie_transformation() const { return T_; }  // u_full = T u_r
-    const SparseMatrix& reduced_stiffness() const { return Kr_; }  // T^T K T
-    const SparseMatrix& reduced_mass() const { return Mr_; }
+    const SparseMatrix& reduced_stiffness() const;  // T^T K T (assembled on first use)
+    const SparseMatrix& reduced_mass() const;       // T^T M T
+    const SparseMatrix& free_stiffness() const { return Kff_; }  // K_ff: free block of T^T K T (seats held)
+    const SparseMatrix& free_mass() const { return Mff_; }
     int free_dof_count() const { return free_dofs_; }
     int reduced_dof_count() const { return free_dofs_ + 12; }
     std::vector<int> master_dofs() const;         // 12 reduced indices: bottom 6 then top 6
@@ -68,7 +70,8 @@ public:
     StaticSolution static_response(const MasterVector& master_displacement) const;
     StaticStiffness static_stiffness() const;
 
-    // Constrained modes (both seats fixed).
+    // Constrained modes (both seats fixed). With the automatic shift they use (and keep) the
+    // LL^T factorization of K_ff that the static solves use.
     SolidModes modes(const EigenRequest& request, const ProgressCallback& progress = {}) const;
     // Expands a vector over the reduced DOFs (or over the free DOFs only) to the node DOFs.
     Eigen::VectorXd expand(const Eigen::VectorXd& reduced) const;
@@ -82,12 +85,16 @@ public:
 private:
     SpringSpec spec_;
     SolidMesh mesh_;
-    SparseMatrix K_, M_, T_, Kr_, Mr_;
+    const CholmodSolver& free_solver() const;  // LL^T of K_ff, made on first use and kept
+
+    SparseMatrix K_, M_, T_;
+    SparseMatrix Kff_, Mff_, Kb_, Mb_;  // free blocks and master columns of T^T K T, T^T M T
+    mutable std::unique_ptr<SparseMatrix> Kr_, Mr_;  // whole T^T K T, T^T M T, on first use
     int free_dofs_ = 0;
     Eigen::VectorXd lumped_;
     SolidTimings timings_;
     std::unique_ptr<StressRecovery> stress_;
-    mutable std::unique_ptr<CholmodSolver> free_solver_;  // K_ff, made on first static solve
+    mutable std::unique_ptr<CholmodSolver> free_solver_;  // K_ff, made on first static or modal solve
 };
 
 }  // namespace coilspring
