@@ -153,7 +153,8 @@ BlockLanczosResult block_shift_invert_lanczos(const BlockMap& solve, const Block
     // Start directions so far: the random start block and every random vector added later.
     // In exact arithmetic a block Krylov space holds at most that many vectors of any eigenspace.
     auto start_directions = [&] { return b + out.replaced_directions; };
-    {  // Random start block.
+    {  // Random start block. (A start block of rigid-body fields, whose images are static
+       // deflections, did not save a single block for 20 modes of the solid spring.)
         const Eigen::MatrixXd Y = random_block(rng, n, b);
         const Eigen::MatrixXd MY = mass(Y);
         const double sq = column_products(Y, MY).maxCoeff();
@@ -231,6 +232,10 @@ BlockLanczosResult block_shift_invert_lanczos(const BlockMap& solve, const Block
                 Y.col(i) = es.eigenvectors().col(order[i]);
             }
             out.vectors = blas::a_b(basis.V(), Y);
+            // A x = V H y + W_orth y_last = theta x + W_orth y_last: the operator applied to the
+            // Ritz vectors without another solve.
+            out.images = blas::a_b(W, Y.middleRows(newest, width));
+            for (int i = 0; i < wanted; ++i) out.images.col(i) += theta(order[i]) * out.vectors.col(i);
             return out;
         }
         const int limit = basis_limit(wanted_guess);

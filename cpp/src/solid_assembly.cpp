@@ -183,22 +183,29 @@ TiedBlocks tie_reduce(const SparseMatrix& A, const TieTransformation& tie) {
 
     TiedBlocks out;
     {  // Free block: A's untied rows and columns, renumbered (monotone, so rows stay sorted).
-        std::vector<int> outer(nf + 1, 0), inner;
-        std::vector<double> values;
-        inner.reserve(A.nonZeros());
-        values.reserve(A.nonZeros());
+        // Counted first, then written straight into the compressed arrays.
+        out.free.resize(nf, nf);
+        int* outer = out.free.outerIndexPtr();
+        outer[0] = 0;
         int J = 0;
         for (int r = 0; r < nfull; ++r) {
             if (free_of[r] < 0) continue;
-            for (int p = ao[r]; p < ao[r + 1]; ++p)
-                if (free_of[ai[p]] >= 0) inner.push_back(free_of[ai[p]]), values.push_back(av[p]);
-            outer[++J] = static_cast<int>(inner.size());
+            int count = 0;
+            for (int p = ao[r]; p < ao[r + 1]; ++p) count += free_of[ai[p]] >= 0;
+            outer[J + 1] = outer[J] + count;
+            ++J;
         }
-        out.free.resize(nf, nf);
-        out.free.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
-        std::copy(outer.begin(), outer.end(), out.free.outerIndexPtr());
-        std::copy(inner.begin(), inner.end(), out.free.innerIndexPtr());
-        std::copy(values.begin(), values.end(), out.free.valuePtr());
+        out.free.resizeNonZeros(outer[nf]);
+        int* inner = out.free.innerIndexPtr();
+        double* value = out.free.valuePtr();
+        int pos = 0;
+        for (int r = 0; r < nfull; ++r) {
+            if (free_of[r] < 0) continue;
+            for (int p = ao[r]; p < ao[r + 1]; ++p) {
+                const int row = free_of[ai[p]];
+                if (row >= 0) inner[pos] = row, value[pos++] = av[p];
+            }
+        }
     }
     {  // Border: Y = A T(:, masters) over the tied columns, then T^T Y; structure tracked.
         Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(nfull, nm);

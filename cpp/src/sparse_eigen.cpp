@@ -95,7 +95,10 @@ RitzPairs spectra_path(CholmodShiftInvert& op, const SparseMatrix& M, double sig
     }
 }
 
-int automatic_block_size(const EigenRequest& r) { return r.count > 0 && r.count < 12 ? 8 : 16; }
+// Block 8: CHOLMOD solves 8 right-hand sides in about twice the time of one, 16 in three times
+// (59k rows, 2 cores); for 20 modes of the solid spring block 8 needs 80 vectors in 10 solves,
+// block 16 112 in 7, and is no faster. Larger requests grow faster with wider blocks.
+int automatic_block_size(const EigenRequest& r) { return r.count > 30 ? 16 : 8; }
 
 // Rayleigh-Ritz on the span of X with K and M: exact M-orthonormality, also for clusters, and
 // the residual |K x - w^2 M x| / |K x| of every pair. Fills `out`; returns false with the reason
@@ -169,15 +172,21 @@ EigenSolution solve_on_factor(const SparseMatrix& K, const SparseMatrix& M, cons
         out.block_solves = res.block_solves;
         if (res.converged) {
             report_progress(progress, 0.9, "Rayleigh-Ritz refinement");
-            // One more operator application to the Ritz vectors before the Rayleigh-Ritz step on
-            // K and M: the Lanczos residual is small in the M-norm, but the start block's
-            // high-frequency content left in the Ritz vectors is amplified by K (|K x - w^2 M x|
-            // of 1e-6..3e-6 measured on the solid spring). For y = A x,
+            // Rayleigh-Ritz on K and M over the images A x of the Ritz vectors (purification):
+            // the Lanczos residual is small in the M-norm, but high-frequency content of the
+            // random start block left in the Ritz vectors is amplified by K (|K x - w^2 M x| of
+            // 1e-6..3e-6 measured on the solid spring). For y = A x,
             // K y - lambda M y = -(lambda - sigma) M (A x - theta x), which the Lanczos test bounds.
-            const Eigen::MatrixXd X = solver.solve(Eigen::MatrixXd(symmetric_product(M, res.vectors)));
-            out.operator_applications += static_cast<int>(X.cols());
-            out.block_solves++;
-            if (rayleigh_ritz(K, M, X, lambda_max, out, block_failure)) {
+            // The images come from the Lanczos relation; should that be spoiled by rounding, the
+            // operator is applied explicitly once (one block solve) and the step repeated.
+            bool refined = rayleigh_ritz(K, M, res.images, lambda_max, out, block_failure);
+            if (!refined) {
+                const Eigen::MatrixXd Y = solver.solve(Eigen::MatrixXd(symmetric_product(M, res.vectors)));
+                out.operator_applications += static_cast<int>(Y.cols());
+                out.block_solves++;
+                refined = rayleigh_ritz(K, M, Y, lambda_max, out, block_failure);
+            }
+            if (refined) {
                 out.method = "block Lanczos (block " + std::to_string(br.block_size) + ", basis " +
                              std::to_string(res.basis_size) + ")";
                 report_progress(progress, 1.0, "eigen analysis done");

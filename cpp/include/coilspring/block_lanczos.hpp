@@ -51,6 +51,10 @@ struct BlockLanczosResult {
     std::string failure;                 // why not, when not converged
     Eigen::VectorXd eigenvalues;         // lambda = sigma + 1/theta of the wanted pairs, nearest sigma first
     Eigen::MatrixXd vectors;             // their Ritz vectors (n x wanted), M-orthonormal
+    // A x of each Ritz vector, from the Lanczos relation A V = V H + W_orth E^T (no solve):
+    // theta x + W_orth y_last. Its high-frequency content is damped by A, which the Rayleigh-Ritz
+    // step on K and M needs (K amplifies what the M-norm residual test does not see).
+    Eigen::MatrixXd images;
     Eigen::VectorXd residual_estimates;  // ||A x - theta x||_M / |theta| per pair
     int operator_applications = 0;       // vectors solved with K - sigma M
     int block_solves = 0;                // solves with a block of vectors

@@ -24,7 +24,7 @@ struct EigenRequest {
     // (block_lanczos then has no fallback).
     enum class Method { automatic, block_lanczos, spectra_lanczos };
     Method method = Method::automatic;
-    int block_size = 0;            // block Lanczos block size; 0: automatic (8, or 16 for >= 12 modes)
+    int block_size = 0;            // block Lanczos block size; 0: automatic (8, or 16 above 30 modes)
 };
 
 constexpr int kBlockLanczosMinRows = 200;
