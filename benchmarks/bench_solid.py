@@ -2,12 +2,12 @@
 """Benchmark of the full-order solid model (issue 4) on the paper spring.
 
 Two meshes: (a) the coarsest of our meshes whose first 8 constrained frequencies are within
-~0.2 % of the converged values, (b) a fine mesh of about 200k DOFs (for stress). For each:
+0.2 % of the converged values (12/28), (b) a fine mesh of about 200k DOFs (for stress). For each:
 mesh + assembly time, first 20 constrained modes, peak memory (each in its own process), and in
 the same run scipy.sparse.linalg.eigsh (shift-invert, sigma = 0) on our matrices and CalculiX
 (ccx, C3D10, *FREQUENCY) on the same mesh, with our time as a ratio to each.
 
-    .venv/bin/python benchmarks/bench_solid.py [--threads 2] [--only a|b] [--skip-scipy] [--skip-ccx]
+    .venv/bin/python benchmarks/bench_solid.py [--threads 2] [--only a|a24|b] [--skip-scipy] [--skip-ccx]
 
 OPENBLAS_NUM_THREADS (and ccx's thread counts) are pinned to --threads (default 2).
 """
@@ -19,12 +19,18 @@ import subprocess
 import sys
 import time
 
+# (a): 12/28 is the coarsest of the 12-division family within 0.2 % of the converged first 8
+# frequencies (0.16 %; 12/26 0.20 %, 12/24 0.27 %: docs/validation.md). "a24" is the former (a),
+# kept for comparison with earlier figures; it runs only when asked (--only a24).
 MESHES = {
-    "a": dict(section_divisions=12, segments_per_coil=24),
+    "a": dict(section_divisions=12, segments_per_coil=28),
+    "a24": dict(section_divisions=12, segments_per_coil=24),
     "b": dict(section_divisions=18, segments_per_coil=36),
 }
+DEFAULT_RUN = ["a", "b"]
 N_MODES = 20
-TARGETS = {"a": {"build": 1.0, "modes": 3.0}, "b": {"build": 5.0, "modes": 20.0, "memory_mb": 2048}}
+TARGETS = {"a": {"build": 1.0, "modes": 3.0}, "a24": {"build": 1.0, "modes": 3.0},
+           "b": {"build": 5.0, "modes": 20.0, "memory_mb": 2048}}
 
 
 def _model(label):
@@ -50,7 +56,7 @@ def worker_ours(label):
     return {"dofs": model.mesh.statistics["dofs"], "free_dofs": model._core.free_dof_count,
             "build": build, "timings": model.timings, "modes": t_modes,
             "frequencies": modes.frequencies.tolist(), "max_residual": float(modes.residuals.max()),
-            "peak_mb": _peak_mb()}
+            "solver": modes.solver, "peak_mb": _peak_mb()}
 
 
 def worker_scipy(label):
@@ -112,7 +118,7 @@ def main():
 
     print(f"solid benchmark: paper spring, {N_MODES} constrained modes, OPENBLAS_NUM_THREADS={a.threads}, "
           f"load average {os.getloadavg()[0]:.1f} at start")
-    for label in ([a.only] if a.only else sorted(MESHES)):
+    for label in ([a.only] if a.only else DEFAULT_RUN):
         ours = run_worker("ours", label, a.threads, a.timeout)
         if "dofs" not in ours:
             print(f"mesh {label}: our run failed: {ours}")
@@ -125,6 +131,7 @@ def main():
         print(f"  ours  first {N_MODES} modes {ours['modes']:.2f} s [target < {t['modes']} s], "
               f"max residual {ours['max_residual']:.1e}, peak memory {ours['peak_mb']:.0f} MB"
               + (f" [target < {t['memory_mb']} MB]" if "memory_mb" in t else ""))
+        print(f"  ours  solver: {ours['solver']}, CHOLMOD LL^T of K_ff (ordering: AMD below 100k rows, METIS above)")
         print("  ours  frequencies [Hz]: " + " ".join(f"{f:.3f}" for f in ours["frequencies"][:8]) + " ...")
         peers = []
         if not a.skip_scipy:

@@ -19,6 +19,8 @@ py::dict eigen_to_dict(const EigenSolution& s) {
     d["residuals"] = s.residuals;
     d["shift"] = s.shift;
     d["operator_applications"] = s.operator_applications;
+    d["block_solves"] = s.block_solves;
+    d["method"] = s.method;
     return d;
 }
 
@@ -52,7 +54,7 @@ void bind_solid(py::module_& m) {
         },
         py::arg("K"), py::arg("M"), py::arg("count") = 0, py::arg("max_frequency") = 0.0, py::arg("shift") = -1.0,
         py::arg("progress") = py::none(),
-        "Shift-invert Lanczos on CHOLMOD for K x = w^2 M x (scipy.sparse K, M).");
+        "Shift-invert (block) Lanczos on CHOLMOD for K x = w^2 M x (scipy.sparse K, M).");
 
     py::class_<SolidMeshOptions>(m, "SolidMeshOptions")
         .def(py::init<>())

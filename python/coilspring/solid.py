@@ -80,6 +80,7 @@ class SolidModes(Modes):
     """Constrained modes of the solid model; shapes over the full node DOFs (3 N), M-orthonormal."""
 
     residuals: Optional[np.ndarray] = None
+    solver: Optional[str] = None  # the eigen solver that gave them (e.g. "block Lanczos (block 8, basis 80)")
 
 
 def _options(mesh) -> MeshOptions:
@@ -184,7 +185,7 @@ class SolidModel:
             raise InvalidParameterError(f"fmax: must be a finite frequency > 0 Hz, got {fmax!r}")
         r = self._core.modes(int(n or 0), float(fmax or 0.0), -1.0 if shift is None else float(shift), progress)
         return SolidModes(frequencies=r["frequencies"], labels=list(r["labels"]), shapes=r["shapes"],
-                          energy_fractions=r["energy_fractions"], residuals=r["residuals"])
+                          energy_fractions=r["energy_fractions"], residuals=r["residuals"], solver=r["method"])
 
     # --- stress -----------------------------------------------------------------------------
     def _field(self, u) -> np.ndarray:
