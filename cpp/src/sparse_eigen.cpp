@@ -165,9 +165,14 @@ EigenSolution solve_on_factor(const SparseMatrix& K, const SparseMatrix& M, cons
         br.tolerance = request.tolerance;
         ProgressCallback sub;
         if (progress) sub = [&](double f, const std::string& stage) { return progress(0.3 + 0.6 * f, stage); };
-        const BlockLanczosResult res = block_shift_invert_lanczos(
-            [&](const Eigen::MatrixXd& B) { return solver.solve(B); },
-            [&](const Eigen::MatrixXd& X) { return symmetric_product(M, X); }, n, br, sub);
+        BlockLanczosResult res;
+        try {
+            res = block_shift_invert_lanczos([&](const Eigen::MatrixXd& B) { return solver.solve(B); },
+                                             [&](const Eigen::MatrixXd& X) { return symmetric_product(M, X); }, n,
+                                             br, sub);
+        } catch (const SolverError& e) {  // e.g. the basis could not be extended: try Spectra
+            res.failure = e.what();
+        }
         out.operator_applications = res.operator_applications;
         out.block_solves = res.block_solves;
         if (res.converged) {
