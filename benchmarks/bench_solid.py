@@ -7,7 +7,7 @@ mesh + assembly time, first 20 constrained modes, peak memory (each in its own p
 the same run scipy.sparse.linalg.eigsh (shift-invert, sigma = 0) on our matrices and CalculiX
 (ccx, C3D10, *FREQUENCY) on the same mesh, with our time as a ratio to each.
 
-    .venv/bin/python benchmarks/bench_solid.py [--threads 2] [--only a|a24|b] [--skip-scipy] [--skip-ccx]
+    .venv/bin/python benchmarks/bench_solid.py [--threads 2] [--only a|a-ring|a24|b] [--skip-scipy] [--skip-ccx]
 
 OPENBLAS_NUM_THREADS (and ccx's thread counts) are pinned to --threads (default 2).
 """
@@ -19,17 +19,19 @@ import subprocess
 import sys
 import time
 
-# (a): 12/28 is the coarsest of the 12-division family within 0.2 % of the converged first 8
-# frequencies (0.16 %; 12/26 0.20 %, 12/24 0.27 %: docs/validation.md). "a24" is the former (a),
-# kept for comparison with earlier figures; it runs only when asked (--only a24).
+# (a): 12/28 without the refined outer ring (47k DOFs) is the coarsest mesh within 0.2 % of the
+# converged first 8 frequencies (0.18 %; 12/26 0.22 %, 12/24 0.29 %: docs/validation.md); the
+# ring only serves surface stress, which is mesh (b)'s job. "a-ring" (12/28 with the ring, 84k
+# DOFs, 0.16 %) and "a24" (12/24 with the ring, the first (a)) run only when asked (--only).
 MESHES = {
-    "a": dict(section_divisions=12, segments_per_coil=28),
+    "a": dict(section_divisions=12, segments_per_coil=28, outer_ring_layers=0),
+    "a-ring": dict(section_divisions=12, segments_per_coil=28),
     "a24": dict(section_divisions=12, segments_per_coil=24),
     "b": dict(section_divisions=18, segments_per_coil=36),
 }
 DEFAULT_RUN = ["a", "b"]
 N_MODES = 20
-TARGETS = {"a": {"build": 1.0, "modes": 3.0}, "a24": {"build": 1.0, "modes": 3.0},
+TARGETS = {"a": {"build": 1.0, "modes": 3.0}, "a-ring": {"build": 1.0, "modes": 3.0}, "a24": {"build": 1.0, "modes": 3.0},
            "b": {"build": 5.0, "modes": 20.0, "memory_mb": 2048}}
 
 
