@@ -61,7 +61,7 @@ class HarmonicResponse:
 
 @dataclass
 class ContactEvent:
-    """A contact gap closing or opening during a simulation (located as a root by CVODE)."""
+    """A contact gap closing or opening during a simulation (located by the integrator as an event)."""
 
     time: float
     element: int
