@@ -77,6 +77,18 @@ EigenRequest block_request(int count, int block_size = 0) {
     r.block_size = block_size;
     return r;
 }
+
+// Block Lanczos on a CHOLMOD factorization of K (sigma = 0), basis up to 200 vectors.
+BlockLanczosResult lanczos_on(const SparseMatrix& K, const SparseMatrix& M, int count, int block) {
+    const CholmodSolver solver(K);
+    BlockLanczosRequest r;
+    r.count = count;
+    r.block_size = block;
+    r.max_basis = 200;
+    return block_shift_invert_lanczos([&](const Eigen::MatrixXd& B) { return solver.solve(B); },
+                                      [&](const Eigen::MatrixXd& X) { return symmetric_product(M, X); },
+                                      static_cast<int>(K.rows()), r);
+}
 }  // namespace
 
 TEST_CASE("symmetric_product uses the lower triangle, as selfadjointView<Lower>", "[block-lanczos]") {
@@ -143,14 +155,7 @@ TEST_CASE("block Lanczos: repeated eigenvalues, multiplicity up to the block siz
     M.setFromTriplets(tm.begin(), tm.end());
     const Eigen::VectorXd single = dense_eigenvalues(one.K, one.M);
     {
-        const CholmodSolver solver(K);
-        BlockLanczosRequest r;
-        r.count = 6;
-        r.block_size = 2;
-        r.max_basis = 200;
-        const BlockLanczosResult res = block_shift_invert_lanczos(
-            [&](const Eigen::MatrixXd& B) { return solver.solve(B); },
-            [&](const Eigen::MatrixXd& X) { return symmetric_product(M, X); }, static_cast<int>(K.rows()), r);
+        const BlockLanczosResult res = lanczos_on(K, M, 6, 2);
         REQUIRE(res.converged);
         CHECK(res.replaced_directions > 0);
         std::vector<double> got(res.eigenvalues.data(), res.eigenvalues.data() + 6);
@@ -178,14 +183,7 @@ TEST_CASE("block Lanczos replaces the directions of an exhausted Krylov space by
     for (int i = 0; i < n; ++i) tk.emplace_back(i, i, 1.0 + (i % 2)), tm.emplace_back(i, i, 1.0);
     K.setFromTriplets(tk.begin(), tk.end());
     M.setFromTriplets(tm.begin(), tm.end());
-    const CholmodSolver solver(K);
-    BlockLanczosRequest r;
-    r.count = 10;
-    r.block_size = 4;
-    r.max_basis = 200;
-    const BlockLanczosResult res = block_shift_invert_lanczos(
-        [&](const Eigen::MatrixXd& B) { return solver.solve(B); },
-        [&](const Eigen::MatrixXd& X) { return symmetric_product(M, X); }, n, r);
+    const BlockLanczosResult res = lanczos_on(K, M, 10, 4);
     REQUIRE(res.converged);
     CHECK(res.replaced_directions > 0);
     REQUIRE(res.eigenvalues.size() == 10);
