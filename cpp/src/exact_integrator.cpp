@@ -130,7 +130,13 @@ private:
     Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
     Eigen::VectorXcd z_end_, z_event_;
     Eigen::VectorXd gaps_event_;
-    std::vector<std::pair<double, int>> candidates_;      // (estimated time, contact) of a step's crossings
+    struct Crossing {
+        double estimate;   // Hermite estimate of the time in the step
+        int contact;
+        double s_new;      // a time in the step where the gap is known to be across
+        bool operator<(const Crossing& o) const { return estimate < o.estimate; }
+    };
+    std::vector<Crossing> candidates_;                     // a step's crossings
     std::vector<char> located_;
     Eigen::VectorXd u_, x_;                               // record(): drive signals, prescribed motion
     double cached_t_ = std::numeric_limits<double>::quiet_NaN();
@@ -376,7 +382,7 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
             double s_new = h;
             const bool crossed = active_[c] ? gaps_end_(2 * c) > 0.0 : gaps_end_(2 * c) < 0.0;
             if (!crossed && !hidden_crossing(c, f, s_new)) continue;
-            candidates_.push_back({hermite_root(c, h, s_new), c});
+            candidates_.push_back({hermite_root(c, h, s_new), c, s_new});
         }
         if (candidates_.empty()) {
             z_.swap(z1), gaps_start_.swap(gaps_end_), t = t1;
@@ -388,17 +394,19 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
         const double tol = std::max(1e-12 * h, 4 * std::numeric_limits<double>::epsilon() * std::abs(t1));
         std::vector<char>& located = located_;
         located.assign(nc_, 0);
-        double s_event = locate(candidates_[0].second, f, h, candidates_[0].first);
-        located[candidates_[0].second] = 1;
+        const Crossing& first = candidates_[0];
+        double s_event = locate(first.contact, f, first.s_new, first.estimate);
+        located[first.contact] = 1;
         for (bool earlier = true; earlier;) {
             earlier = false;
             z_event_ = propagate(z_, f, s_event);
             motion_at(t + s_event, motion_);
             gap_values(z_event_, motion_, gaps_event_);
-            for (const auto& [estimate, c] : candidates_) {
+            for (const Crossing& x : candidates_) {
+                const int c = x.contact;
                 if (located[c] || !across(c, gaps_event_(2 * c))) continue;
                 located[c] = 1;
-                const double s_c = locate(c, f, s_event, std::min(estimate, 0.5 * s_event));
+                const double s_c = locate(c, f, s_event, std::min(x.estimate, 0.5 * s_event));
                 if (s_c < s_event - tol) {
                     s_event = s_c, earlier = true;
                     break;
@@ -411,8 +419,8 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
             throw SolverError("exact integrator: contact events do not advance in time at t = " + std::to_string(t) +
                               " s (chattering contact); lower the contact stiffness or use method 'bdf'");
         z_.swap(z_event_);
-        for (const auto& [estimate, c] : candidates_)  // every contact across at the event switches
-            if (across(c, gaps_event_(2 * c))) {
+        for (const Crossing& x : candidates_)  // every contact across at the event switches
+            if (const int c = x.contact; across(c, gaps_event_(2 * c))) {
                 active_[c] = !active_[c];
                 events_.push_back({t_event, c, static_cast<bool>(active_[c])});
             }
