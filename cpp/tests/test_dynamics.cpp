@@ -27,6 +27,13 @@ PartitionedSystem free_chain(int n, double m, double k) {
     return s;
 }
 
+// These tests are about the CVODE integrator: pin it (the default is Method::automatic).
+SimulationOptions cvode_options() {
+    SimulationOptions o;
+    o.method = Method::bdf;
+    return o;
+}
+
 Drive drive_top(std::shared_ptr<const Excitation> e) { return Drive{(Eigen::VectorXd(2) << 0.0, 1.0).finished(), e}; }
 }  // namespace
 
@@ -98,7 +105,7 @@ TEST_CASE("driven one-mass system follows the exact solution", "[dynamics]") {
     const double m = 1.5, k1 = 2e5, k2 = 1e5, A = 1e-3, fr = 40.0;
     const PartitionedSystem s = one_mass(m, k1, k2);
     auto sine = std::make_shared<SineExcitation>(SineExcitation::Law::fixed, A, fr, fr, 0.25);
-    SimulationOptions o;
+    SimulationOptions o = cvode_options();
     o.rtol = 1e-10;
     o.sample_rate = 2000.0;
     o.store_states = true;
@@ -128,7 +135,7 @@ TEST_CASE("mass dropping on a penalty stop: contact time pi sqrt(m/kN), restitut
     s.K_ff = Eigen::MatrixXd::Zero(1, 1);
     s.K_pp.resize(0, 0);
     GapContact stop{gap0, Eigen::VectorXd::Ones(1), Eigen::VectorXd(), kN};
-    SimulationOptions o;
+    SimulationOptions o = cvode_options();
     o.rtol = 1e-9;
     o.atol_displacement = 1e-12;
     o.atol_velocity = 1e-10;
@@ -155,7 +162,7 @@ TEST_CASE("undamped free vibration conserves energy to the tolerance; band equal
     const int n = 12;
     const double m = 0.5, k = 4e5;
     const PartitionedSystem s = free_chain(n, m, k);
-    SimulationOptions o;
+    SimulationOptions o = cvode_options();
     o.duration = 0.5;
     o.sample_rate = 1000.0;
     o.store_states = true;
@@ -202,18 +209,18 @@ TEST_CASE("undamped free vibration conserves energy to the tolerance; band equal
 TEST_CASE("integrator failures name the CVODE flag and the time reached", "[dynamics]") {
     const PartitionedSystem s = one_mass(1.0, 1e5, 1e5);
     auto sine = std::make_shared<SineExcitation>(SineExcitation::Law::fixed, 1e-3, 50.0, 50.0, 1.0, -2e-3);
-    SimulationOptions o;
+    SimulationOptions o = cvode_options();
     o.max_steps = 20;
     CHECK_THROWS_WITH(simulate(s, {drive_top(sine)}, {}, o), Contains("CV_TOO_MUCH_WORK") && Contains("t = "));
-    o = SimulationOptions{};
+    o = cvode_options();
     o.rtol = 1e-17;
     o.atol_displacement = 1e-30;
     o.atol_velocity = 1e-30;
     CHECK_THROWS_WITH(simulate(s, {drive_top(sine)}, {}, o), Contains("CV_TOO_MUCH_ACC") && Contains("t = "));
-    o = SimulationOptions{};
+    o = cvode_options();
     o.rtol = 0.0;
     CHECK_THROWS_WITH(simulate(s, {drive_top(sine)}, {}, o), Contains("rtol"));
-    o = SimulationOptions{};
+    o = cvode_options();
     o.progress = [](double fraction, const std::string&) { return fraction < 0.5; };
     CHECK_THROWS_AS(simulate(s, {drive_top(sine)}, {}, o), Cancelled);
     PartitionedSystem bad = s;

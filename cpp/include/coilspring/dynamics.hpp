@@ -151,7 +151,7 @@ struct SimulationOptions {
     double sample_rate = 1000.0;   // output samples per second [Hz]
     double duration = 0.0;         // simulated time; 0 = the longest drive's duration
     JacobianKind jacobian = JacobianKind::automatic;
-    Method method = Method::bdf;
+    Method method = Method::automatic;  // exact where it applies, else CVODE BDF
     int max_order = 0;             // 0 = CVODE's default (5 for BDF, 12 for Adams)
     double max_step = 0.0;         // 0 = none
     long max_steps = 50'000'000;   // total internal steps before "too much work"
