@@ -8,9 +8,10 @@
 // with the symmetric blocks X_pf = X_fp^T. Prescribed motion is a sum of drives
 // x_p(t) = sum_j shape_j s_j(t), each s_j from an Excitation.
 //
-// simulate() integrates it either exactly between contact events (Method::exact) or with CVODE
-// (BDF, the default, or Adams) and an analytic Jacobian, dense or banded, with penalty contacts whose gaps are CVODE root functions (every closing and
-// opening is located, logged and the integrator restarts there). harmonic_stiffness()
+// simulate() integrates it either exactly between contact events (Method::exact; the default,
+// Method::automatic, takes it where it applies) or with CVODE (BDF or Adams) and an analytic
+// Jacobian, dense or banded. Penalty contacts: every closing and opening is located (a root
+// function for CVODE, which restarts there), logged, and the contact state switches. harmonic_stiffness()
 // condenses the harmonic dynamic stiffness on the prescribed DOFs.
 // The engine is generic: models (chain, beam, flexible) build a PartitionedSystem and
 // GapContacts and interpret reactions themselves. docs/chain.md describes it.
