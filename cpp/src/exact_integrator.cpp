@@ -71,6 +71,11 @@ struct StepForcing {
     double error_ratio = 0.0;                // worst |interpolant - signal| / tolerance at the check point
 };
 
+// The value of a drive signal (s, s' or s'') in a motion sample.
+double signal_value(const Signal& signal, const MotionSample& ms) {
+    return signal.order == 0 ? ms.value : signal.order == 1 ? ms.velocity : ms.acceleration;
+}
+
 class ExactIntegrator {
 public:
     ExactIntegrator(const PartitionedSystem& system, const std::vector<Drive>& drives,
@@ -92,12 +97,26 @@ private:
     }
     void motion_at(double t, std::vector<MotionSample>& out);
     const StepForcing& forcing(double t0, double t1);
-    void full_step(const StepWeights& w, const Eigen::VectorXcd& z0, Eigen::VectorXcd& z1) const;
+    static void apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
+                      Eigen::VectorXcd& z1);
     Eigen::VectorXcd propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const;
     void gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, Eigen::VectorXd& g) const;
     double gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, double& rate) const;
+    void add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const;
+    // z as interleaved (re, im) reals, the layout ContactState::gaps acts on.
+    static Eigen::Map<const Eigen::VectorXd> as_reals(const Eigen::VectorXcd& z) {
+        return {reinterpret_cast<const double*>(z.data()), 2 * z.size()};
+    }
     bool advance(double t0, double t1, bool grid, int substeps, double& worst_ratio);
     double locate(int c, const StepForcing& f, double s_new, double guess);
+    struct HermiteGap {
+        double g0, d0, g1, d1;  // value and rate x h at x = 0 and x = 1
+        double operator()(double x) const {
+            const double x2 = x * x, x3 = x2 * x;
+            return (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
+        }
+    };
+    HermiteGap hermite_gap(int c, double h) const;
     double hermite_root(int c, double h, double s_new) const;
     // True when gap value g lies on the side contact c is not in yet (it has crossed).
     bool across(int c, double g) const { return active_[c] ? g > 0.0 : g < 0.0; }
@@ -175,10 +194,7 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
         // starts with its right limit: the cache is then keyed to a different time).
         const double t = l == kDegree ? (is_breakpoint(t1) ? std::nextafter(t1, t0) : t1) : t0 + I.node[l] * h;
         motion_at(t, motion_);
-        for (Eigen::Index s = 0; s < ns; ++s) {
-            const MotionSample& ms = motion_[signals_[s].drive];
-            values(l, s) = signals_[s].order == 0 ? ms.value : signals_[s].order == 1 ? ms.velocity : ms.acceleration;
-        }
+        for (Eigen::Index s = 0; s < ns; ++s) values(l, s) = signal_value(signals_[s], motion_[signals_[s].drive]);
         if (l == kDegree) cached_t_ = t, cached_motion_ = motion_;
     }
     Eigen::Matrix<double, kNodes, Eigen::Dynamic>& c = monomials_;
@@ -191,66 +207,60 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
         for (Eigen::Index s = 0; s < ns; ++s) {
             double p = 0.0;
             for (int i = 0; i < kNodes; ++i) p += c(i, s) * I.check_power[i];
-            const MotionSample& ms = check_motion_[signals_[s].drive];
-            const double exact = signals_[s].order == 0 ? ms.value : signals_[s].order == 1 ? ms.velocity : ms.acceleration;
+            const double exact = signal_value(signals_[s], check_motion_[signals_[s].drive]);
             f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signals_[s].tolerance, 1e-300));
         }
     }
     return f;
 }
 
-// z at t0 + s inside the step of f (0 < s <= h), from z0 at t0.
+// z at t0 + s inside the step of f (0 < s <= h), from z0 at t0: the exact propagation over s of
+// the same interpolant, whose coefficients in (r / s)^i are c_i (s / h)^i.
 Eigen::VectorXcd ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const {
-    const ContactState& cs = *cs_;
-    const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
-    Eigen::VectorXcd z(K);
-    cplx phi[kNodes + 1];
-    const double ratio = s / f.h;
-    for (Eigen::Index j = 0; j < K; ++j) {
-        phi_functions(cs.lambda(j) * s, kNodes, phi);
-        cplx acc = phi[0] * z0(j) + s * phi[1] * cs.g0(j);
-        double factorial = 1.0, power = 1.0;
-        for (int i = 0; i < kNodes; ++i) {
-            if (i > 0) factorial *= i, power *= ratio;
-            cplx gc = 0.0;
-            for (Eigen::Index q = 0; q < ns; ++q) gc += cs.G(j, q) * f.coeff(i * ns + q);
-            acc += s * power * factorial * phi[i + 1] * gc;
-        }
-        z(j) = acc;
-    }
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    Eigen::VectorXd coeff = f.coeff;
+    double power = 1.0;
+    for (int i = 0; i < kNodes; ++i, power *= s / f.h) coeff.segment(i * ns, ns) *= power;
+    Eigen::VectorXcd z;
+    apply(modal_.weights(*cs_, s), z0, coeff, z);
     return z;
 }
 
 // z1 = e^{lambda h} z0 + forcing . coeff + constant, by hand: forcing is complex, coeff real.
-void ExactIntegrator::full_step(const StepWeights& w, const Eigen::VectorXcd& z0, Eigen::VectorXcd& z1) const {
-    const Eigen::Index K = z0.size(), P = step_.coeff.size();
+void ExactIntegrator::apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
+                            Eigen::VectorXcd& z1) {
+    const Eigen::Index K = z0.size(), P = coeff.size();
     z1.resize(K);
     z1 = w.decay.cwiseProduct(z0) + w.constant;
     double* out = reinterpret_cast<double*>(z1.data());
     const double* W = reinterpret_cast<const double*>(w.forcing.data());
     for (Eigen::Index p = 0; p < P; ++p) {
-        const double c = step_.coeff(p);
+        const double c = coeff(p);
         const double* col = W + 2 * K * p;
         for (Eigen::Index j = 0; j < 2 * K; ++j) out[j] += col[j] * c;
     }
 }
 
+// Gap and gap rate of every contact (g(2c), g(2c + 1)) for modal state z.
 void ExactIntegrator::gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
                                  Eigen::VectorXd& g) const {
     g.resize(2 * nc_);
-    g.noalias() = cs_->gaps_real * Eigen::Map<const Eigen::VectorXd>(reinterpret_cast<const double*>(z.data()), 2 * z.size());
-    for (int c = 0; c < nc_; ++c) {
-        g(2 * c) += contacts_[c].gap0;
-        for (int d = 0; d < nd_; ++d) g(2 * c) += ap_shape_(c, d) * motion[d].value, g(2 * c + 1) += ap_shape_(c, d) * motion[d].velocity;
-    }
+    g.noalias() = cs_->gaps * as_reals(z);
+    for (int c = 0; c < nc_; ++c) add_prescribed_part(c, motion, g(2 * c), g(2 * c + 1));
 }
 
 double ExactIntegrator::gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
                                double& rate) const {
-    double g = contacts_[c].gap0 + cs_->gaps.row(2 * c).transpose().cwiseProduct(z).sum().real();
-    rate = cs_->gaps.row(2 * c + 1).transpose().cwiseProduct(z).sum().real();
-    for (int d = 0; d < nd_; ++d) g += ap_shape_(c, d) * motion[d].value, rate += ap_shape_(c, d) * motion[d].velocity;
+    double g = cs_->gaps.row(2 * c).dot(as_reals(z));
+    rate = cs_->gaps.row(2 * c + 1).dot(as_reals(z));
+    add_prescribed_part(c, motion, g, rate);
     return g;
+}
+
+// gap0 and the prescribed DOFs' share of contact c's gap and rate.
+void ExactIntegrator::add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const {
+    g += contacts_[c].gap0;
+    for (int d = 0; d < nd_; ++d) g += ap_shape_(c, d) * motion[d].value, rate += ap_shape_(c, d) * motion[d].velocity;
 }
 
 // Time (from the step start) at which contact c's gap changes sign, within (0, s_new]; the gap
@@ -278,16 +288,18 @@ double ExactIntegrator::locate(int c, const StepForcing& f, double s_new, double
     return b;
 }
 
-// First time in (0, s_new] where the Hermite cubic through the gap and its rate at the step ends
-// reaches contact c's other side: a starting guess for locate().
+// Contact c's gap over the step as the Hermite cubic through its value and rate at both ends,
+// in x = time / h and signed so that it is > 0 on the contact's old side.
+ExactIntegrator::HermiteGap ExactIntegrator::hermite_gap(int c, double h) const {
+    const double sign = active_[c] ? -1.0 : 1.0;
+    return {sign * gaps_start_(2 * c), sign * gaps_start_(2 * c + 1) * h, sign * gaps_end_(2 * c),
+            sign * gaps_end_(2 * c + 1) * h};
+}
+
+// First time in (0, s_new] where the Hermite cubic reaches contact c's other side: a starting
+// guess for locate().
 double ExactIntegrator::hermite_root(int c, double h, double s_new) const {
-    const double sign = active_[c] ? -1.0 : 1.0;  // sign * g > 0 on the old side
-    const double g0 = sign * gaps_start_(2 * c), g1 = sign * gaps_end_(2 * c);
-    const double d0 = sign * gaps_start_(2 * c + 1) * h, d1 = sign * gaps_end_(2 * c + 1) * h;
-    const auto p = [&](double x) {
-        const double x2 = x * x, x3 = x2 * x;
-        return (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
-    };
+    const HermiteGap p = hermite_gap(c, h);
     const double end = s_new / h;
     double lo = 0.0, hi = end;
     for (int k = 1; k <= 16; ++k)
@@ -302,26 +314,20 @@ double ExactIntegrator::hermite_root(int c, double h, double s_new) const {
     return hi * h;
 }
 
-// Both ends of the step have the old sign but the Hermite cubic through (g, g') dips through
-// zero between them: returns true and s_new (a time inside with the new sign, exactly checked).
+// Both ends of the step have the old sign but the Hermite cubic dips through zero between
+// them: returns true and s_new (a time inside with the new sign, exactly checked).
 bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new) {
-    const bool closing = !active_[c];
-    const double sign = closing ? 1.0 : -1.0;  // sign * g > 0 is the old side
-    const double g0 = sign * gaps_start_(2 * c), g1 = sign * gaps_end_(2 * c);
-    const double d0 = sign * gaps_start_(2 * c + 1) * f.h, d1 = sign * gaps_end_(2 * c + 1) * f.h;
-    if (!(d0 < 0.0 && d1 > 0.0)) return false;  // no turning point towards the other side
-    double best = std::min(g0, g1), at = 0.0;
-    for (int k = 1; k < 16; ++k) {
-        const double x = k / 16.0, x2 = x * x, x3 = x2 * x;
-        const double p = (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
-        if (p < best) best = p, at = x;
-    }
+    const HermiteGap p = hermite_gap(c, f.h);
+    if (!(p.d0 < 0.0 && p.d1 > 0.0)) return false;  // no turning point towards the other side
+    double best = std::min(p.g0, p.g1), at = 0.0;
+    for (int k = 1; k < 16; ++k)
+        if (p(k / 16.0) < best) best = p(k / 16.0), at = k / 16.0;
     if (!(best < 0.0)) return false;
     const Eigen::VectorXcd z = propagate(z_, f, at * f.h);
     motion_at(f.t0 + at * f.h, motion_);
     ++stats_.root_evaluations;
     double rate = 0.0;
-    if (!(sign * gap_of(c, z, motion_, rate) < 0.0)) return false;
+    if (!across(c, gap_of(c, z, motion_, rate))) return false;
     s_new = at * f.h;
     return true;
 }
@@ -366,9 +372,9 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
         if (on_grid) {
             auto it = cs_->grid_steps.find(substeps);
             if (it == cs_->grid_steps.end()) it = cs_->grid_steps.emplace(substeps, weights(*cs_, h)).first;
-            full_step(it->second, z_, z1);
+            apply(it->second, z_, f.coeff, z1);
         } else {
-            full_step(weights(*cs_, h), z_, z1);
+            apply(weights(*cs_, h), z_, f.coeff, z1);
         }
         if (nc_ == 0) {
             z_.swap(z1), t = t1;
@@ -380,8 +386,7 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
         candidates_.clear();
         for (int c = 0; c < nc_; ++c) {
             double s_new = h;
-            const bool crossed = active_[c] ? gaps_end_(2 * c) > 0.0 : gaps_end_(2 * c) < 0.0;
-            if (!crossed && !hidden_crossing(c, f, s_new)) continue;
+            if (!across(c, gaps_end_(2 * c)) && !hidden_crossing(c, f, s_new)) continue;
             candidates_.push_back({hermite_root(c, h, s_new), c, s_new});
         }
         if (candidates_.empty()) {
@@ -469,7 +474,6 @@ SimulationOutput ExactIntegrator::run() {
         for (double b : d.motion->breakpoints())
             if (b > 0.0 && b < duration_) breakpoints_.push_back(b);
     std::sort(breakpoints_.begin(), breakpoints_.end());
-    const std::vector<double>& breakpoints = breakpoints_;
     std::size_t next_break = 0;
 
     const double dt = 1.0 / options_.sample_rate;
@@ -485,11 +489,11 @@ SimulationOutput ExactIntegrator::run() {
         for (int i = 0; i < substeps;) {
             const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / substeps;
             const double t1 = i + 1 == substeps ? tk1 : tk + (tk1 - tk) * (i + 1) / substeps;
-            while (next_break < breakpoints.size() && breakpoints[next_break] <= t0) ++next_break;
-            if (next_break < breakpoints.size() && breakpoints[next_break] < t1) {
+            while (next_break < breakpoints_.size() && breakpoints_[next_break] <= t0) ++next_break;
+            if (next_break < breakpoints_.size() && breakpoints_[next_break] < t1) {
                 // A jump in a signal's derivative: the interpolant must not straddle it.
-                advance(t0, breakpoints[next_break], false, 0, worst);
-                advance(breakpoints[next_break], t1, false, 0, worst);
+                advance(t0, breakpoints_[next_break], false, 0, worst);
+                advance(breakpoints_[next_break], t1, false, 0, worst);
                 ++i;
                 continue;
             }

@@ -163,15 +163,15 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
     }
     cs.Ru = Ru;
     cs.R0 = R0 + Mpf * mass_.solve(constant_force);
-    cs.gaps.resize(2 * nc_, K_modes);
+    Eigen::MatrixXcd gaps(2 * nc_, K_modes);
     for (int c = 0; c < nc_; ++c) {
         const Eigen::RowVectorXcd a = contacts_[c].a_free.transpose().cast<cplx>();
-        cs.gaps.row(2 * c) = a * cs.Vq;
-        cs.gaps.row(2 * c + 1) = a * cs.Vv;
+        gaps.row(2 * c) = a * cs.Vq;
+        gaps.row(2 * c + 1) = a * cs.Vv;
     }
-    cs.gaps_real.resize(2 * nc_, 2 * K_modes);
-    for (Eigen::Index j = 0; j < K_modes; ++j)  // Re(G z) = Re G Re z - Im G Im z
-        cs.gaps_real.col(2 * j) = cs.gaps.col(j).real(), cs.gaps_real.col(2 * j + 1) = -cs.gaps.col(j).imag();
+    cs.gaps.resize(2 * nc_, 2 * K_modes);
+    for (Eigen::Index j = 0; j < K_modes; ++j)
+        cs.gaps.col(2 * j) = gaps.col(j).real(), cs.gaps.col(2 * j + 1) = -gaps.col(j).imag();
     return cs;
 }
 

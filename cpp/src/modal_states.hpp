@@ -39,8 +39,9 @@ struct ContactState {
     Eigen::MatrixXcd Rz;                     // m x kept: reactions from the modes
     Eigen::MatrixXd Ru;                      // m x 3 drives: from s_d, s_d', s_d''
     Eigen::VectorXd R0;                      // m: constant
-    Eigen::MatrixXcd gaps;                   // 2 contacts x kept: gap (row 2c) and its rate (2c + 1)
-    Eigen::MatrixXd gaps_real;               // the same acting on z as interleaved (re, im) reals
+    // 2 contacts x 2 kept: gap (row 2c) and its rate (2c + 1) from the free DOFs, acting on z as
+    // interleaved (re, im) reals: Re(G z) = Re G Re z - Im G Im z.
+    Eigen::MatrixXd gaps;
     std::map<int, StepWeights> grid_steps;   // by substeps per output interval
 };
 
