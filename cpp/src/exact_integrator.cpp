@@ -32,6 +32,9 @@ namespace coilspring::detail {
 namespace {
 
 using cplx = std::complex<double>;
+// Largest h |lambda| of a step with contacts: 4 steps per period of the fastest mode, so that a
+// gap cannot cross zero and come back within a step unseen by the Hermite check.
+constexpr double kResolvedPhase = 1.5707963267948966;  // pi / 2
 constexpr double kTwoPi = 6.283185307179586476925;
 
 // Chebyshev-Lobatto nodes on [0, 1], node values -> monomial coefficients in sigma = r / h, and
@@ -352,7 +355,10 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
         const double h = t1 - t;
         const StepForcing& f = forcing(t, t1);
         const bool on_grid = grid && t == t0;
-        if (f.error_ratio > 1.0) {
+        // With contacts, a gap can only be followed (end signs, Hermite check) if the step
+        // resolves the state's fastest mode: a longer step could pass a whole contact unseen.
+        const bool unresolved = nc_ && h * cs_->omega_max > kResolvedPhase;
+        if (f.error_ratio > 1.0 || unresolved) {
             ++stats_.error_test_failures;
             if (on_grid) return false;
             if (!(h > 1e-12))
@@ -480,11 +486,18 @@ SimulationOutput ExactIntegrator::run() {
     int min_substeps = 1;
     if (options_.max_step > 0.0) min_substeps = static_cast<int>(std::ceil(dt / options_.max_step - 1e-9));
     int substeps = min_substeps;
+    // Substeps of an output interval that resolve the current contact state's fastest mode.
+    const auto resolving = [&] {
+        int m = min_substeps;
+        while (nc_ && dt / m * cs_->omega_max > kResolvedPhase) m *= 2;
+        return m;
+    };
     record(0, out);
     report_progress(options_.progress, 0.0, "simulate");
     const Eigen::Index progress_every = std::max<Eigen::Index>(1, samples / 100);
     for (Eigen::Index k = 0; k + 1 < samples; ++k) {
         const double tk = out.t(k), tk1 = out.t(k + 1);
+        substeps = std::max(substeps, resolving());
         double worst = 0.0;
         for (int i = 0; i < substeps;) {
             const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / substeps;
@@ -507,7 +520,7 @@ SimulationOutput ExactIntegrator::run() {
             substeps *= 2, i *= 2;  // halve the grid step and retry from the same point
         }
         // Halving the step divides the interpolation error by 2^6: double it when that is safe.
-        if (substeps > min_substeps && worst < 1.0 / 128.0) substeps /= 2;
+        if (substeps / 2 >= resolving() && worst < 1.0 / 128.0) substeps /= 2;
         record(k + 1, out);
         if ((k + 1) % progress_every == 0)
             report_progress(options_.progress, static_cast<double>(k + 1) / (samples - 1), "simulate");

@@ -115,6 +115,7 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
         cs.Vq.col(k) = weight[k] * V.col(j).head(n);
         cs.Vv.col(k) = weight[k] * V.col(j).tail(n);
     }
+    cs.omega_max = cs.lambda.cwiseAbs().maxCoeff();
     if (symmetric_damping_) {
         // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
         // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is

@@ -42,6 +42,7 @@ struct ContactState {
     // 2 contacts x 2 kept: gap (row 2c) and its rate (2c + 1) from the free DOFs, acting on z as
     // interleaved (re, im) reals: Re(G z) = Re G Re z - Im G Im z.
     Eigen::MatrixXd gaps;
+    double omega_max = 0.0;                  // largest |lambda| [rad/s]
     std::map<int, StepWeights> grid_steps;   // by substeps per output interval
 };
 

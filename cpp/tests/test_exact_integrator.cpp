@@ -94,14 +94,16 @@ TEST_CASE("exact integrator: driven one-mass system follows the exact solution",
     auto sine = std::make_shared<SineExcitation>(SineExcitation::Law::fixed, A, fr, fr, 0.25);
     SimulationOptions o;
     o.method = Method::exact;
-    o.sample_rate = 400.0;  // w dt = 0.63: at rtol 1e-9 the steps must be cut into substeps
     o.store_states = true;
     const double w = 2 * kPi * fr, wn = std::sqrt((k1 + k2) / m), psi = k2 / (k1 + k2);
     const double C = k2 * A / ((k1 + k2) - m * w * w), D = (psi * A * w - C * w) / wn;
-    for (double rtol : {1e-6, 1e-9}) {
+    // 400 Hz output: w dt = 0.63; 100 Hz: w dt = 2.5, where one interpolant per output interval
+    // is far outside the tolerance and the steps must be cut into substeps.
+    for (const auto& [rate, rtol] : {std::pair{400.0, 1e-6}, {400.0, 1e-9}, {100.0, 1e-6}, {100.0, 1e-9}}) {
+        o.sample_rate = rate;
         o.rtol = rtol;
         const SimulationOutput out = simulate(s, {drive_top(sine)}, {}, o);
-        REQUIRE(out.t.size() == 101);
+        REQUIRE(out.t.size() == static_cast<Eigen::Index>(0.25 * rate) + 1);
         double worst = 0.0;
         for (Eigen::Index i = 0; i < out.t.size(); ++i) {
             const double t = out.t(i);
@@ -109,7 +111,7 @@ TEST_CASE("exact integrator: driven one-mass system follows the exact solution",
             CHECK(out.reactions(i, 1) == Approx(k2 * (A * std::sin(w * t) - out.states(i, 0))).margin(1e-9));
             CHECK(out.reactions(i, 0) == Approx(-k1 * out.states(i, 0)).margin(1e-9));
         }
-        INFO("rtol " << rtol << ": worst error " << worst / A << " A, steps " << out.stats.steps);
+        INFO(rate << " Hz, rtol " << rtol << ": worst error " << worst / A << " A, steps " << out.stats.steps);
         CHECK(worst < 10 * rtol * A);
         CHECK(out.stats.jacobian == "exact (1 modes)");
     }
@@ -145,6 +147,15 @@ TEST_CASE("exact integrator: mass on a spring hitting a penalty stop (closed-for
     const double q = out.states(last, 0), v = out.velocities(last, 0);
     if (out.events.size() == 2) CHECK(std::sqrt(q * q + v * v / (w1 * w1)) == Approx(A).epsilon(1e-9));
     CHECK(out.stats.restarts == static_cast<long>(out.events.size()));
+    // At 50 samples per second a whole contact (1.2 ms) lies inside one output interval: the
+    // steps must still resolve it, giving the same events at the same times.
+    o.sample_rate = 50.0;
+    const SimulationOutput coarse = simulate(s, {}, {stop}, o);
+    REQUIRE(coarse.events.size() == out.events.size());
+    for (std::size_t i = 0; i < out.events.size(); ++i) {
+        CHECK(coarse.events[i].closing == out.events[i].closing);
+        CHECK(coarse.events[i].time == Approx(out.events[i].time).epsilon(1e-9));
+    }
 }
 
 TEST_CASE("exact integrator: undamped free vibration keeps its energy to rounding", "[exact]") {
