@@ -72,6 +72,7 @@ void bind_spec(py::module_& m) {
         .def_readonly("active_helix_angle", &ClassicalFigures::active_helix_angle)
         .def_readonly("rate_textbook", &ClassicalFigures::rate_textbook)
         .def_readonly("rate_corrected", &ClassicalFigures::rate_corrected)
+        .def_readonly("rate_ratio_3d_to_rod", &ClassicalFigures::rate_ratio_3d_to_rod)
         .def_readonly("wire_length_total", &ClassicalFigures::wire_length_total)
         .def_readonly("wire_length_active", &ClassicalFigures::wire_length_active)
         .def_readonly("mass_total", &ClassicalFigures::mass_total)

@@ -57,3 +57,5 @@ def test_solid_over_wave_stiffness_is_the_curved_bar_correction(C):
     measured = 100 * (k_solid / k_wave - 1)
     predicted = 100 * (curved_bar_ratio(spec) - 1)
     assert measured == pytest.approx(predicted, abs=0.1)
+    # The classical figure that the report quotes is this prediction.
+    assert cs.classical_figures(spec).rate_ratio_3d_to_rod == pytest.approx(curved_bar_ratio(spec), rel=1e-12)

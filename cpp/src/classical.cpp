@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "coilspring/centerline.hpp"
+#include "coilspring/rod_section.hpp"
 
 namespace coilspring {
 namespace {
@@ -29,6 +30,16 @@ ClassicalFigures classical_figures(const SpringSpec& spec) {
 
     f.wire_length_total = line.total_length();
     f.wire_length_active = n_a * std::hypot(kPi * D, spec.active_pitch);
+
+    {  // Curved-bar correction of rod theory (docs/validation.md, "Against the solid model").
+        const RodSection rod = RodSection::of(spec);
+        const double L = f.wire_length_active, R = spec.mean_radius();
+        const double c = std::cos(f.active_helix_angle), s = std::sin(f.active_helix_angle);
+        const double torsion = L * R * R * c * c / rod.GJ(), shear = L * c * c / rod.GAs();
+        const double bending_axial = L * R * R * s * s / rod.EI() + L * s * s / rod.EA();
+        f.rate_ratio_3d_to_rod =
+            (torsion + shear + bending_axial) / ((1.0 - 3.0 / (16.0 * C * C)) * torsion + bending_axial);
+    }
     const double mass_per_length = spec.material.density * spec.wire_area();
     f.mass_total = mass_per_length * f.wire_length_total;
     f.mass_active = mass_per_length * f.wire_length_active;

@@ -72,6 +72,12 @@ TEST_CASE("classical figures of the paper spring by hand") {
     // Ancker-Goodier for C = 6, tan(alpha) = 0.07/(0.24 pi), nu = 0.3
     const double ta = 0.07 / (0.24 * kPi);
     CHECK(f.rate_corrected == Approx(f.rate_textbook / (1 - 3.0 / 64 / 9 + 3.3 / 2.6 * ta * ta)));
+    // Curved-bar ratio by hand: compliances relative to torsion, shear J / (kappa A R^2) =
+    // d^2 / (8 kappa R^2) = 1 / (72 kappa), bending tan^2 GJ / EI = tan^2 / (1 + nu), axial
+    // tan^2 GJ / (EA R^2) = tan^2 (G / E) / 72 (E = 2.6 G here).
+    const double kappa = 7.8 / 8.8, shear = 1.0 / (72 * kappa);
+    const double rest = ta * ta / 1.3 + ta * ta / (72 * 2.6);
+    CHECK(f.rate_ratio_3d_to_rod == Approx((1 + shear + rest) / (1 - 3.0 / (16 * 36) + rest)).epsilon(1e-9));
 }
 
 namespace {

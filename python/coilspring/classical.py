@@ -9,6 +9,7 @@ FIGURE_ROWS = [
     ("spring_index", "spring index D/d", 1.0, "-"),
     ("rate_textbook", "spring rate G d^4/(8 D^3 n_a)", 1e-3, "N/mm"),
     ("rate_corrected", "spring rate, Ancker-Goodier corrected", 1e-3, "N/mm"),
+    ("rate_ratio_3d_to_rod", "stiffness ratio 3D elasticity / rod theory (curved bar)", 1.0, "-"),
     ("active_helix_angle", "helix angle (active coils)", 57.29577951308232, "deg"),
     ("wire_length_total", "wire length, total", 1e3, "mm"),
     ("wire_length_active", "wire length, active", 1e3, "mm"),

@@ -9,6 +9,11 @@ struct ClassicalFigures {
     double active_helix_angle;    // alpha of the active coils [rad]
     double rate_textbook;         // G d^4 / (8 D^3 n_a) [N/m]
     double rate_corrected;        // Ancker-Goodier (1958): index and helix-angle corrected [N/m]
+    // Predicted axial stiffness of 3D elasticity (solid model) over Timoshenko rod theory with
+    // straight-bar constants (beam and wave models), same geometry: the curved-bar correction.
+    // Castigliano compliances of the active coils T (torsion), S (direct shear), P (bending +
+    // axial); a curved bar has no S and (1 - 3/(16 C^2)) T: (T + S + P) / ((1 - 3/(16 C^2)) T + P).
+    double rate_ratio_3d_to_rod;
     double wire_length_total;     // [m]
     double wire_length_active;    // [m]
     double mass_total;            // [kg]

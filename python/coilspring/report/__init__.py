@@ -99,6 +99,12 @@ def _write_all(page, spec, sections, reference, mesh, sweep, out, result):
                   [(s.name, k, d) for s, (_, k, d) in zip(with_static, rows)])
         page.table(["model", "k [N/mm]", f"difference to {reference}"],
                    [(l, f"{k * 1e-3:.2f}", f"{d:+.2%}") for l, k, d in rows], "static_stiffness.csv")
+        names = {s.name for s in with_static}
+        if names & {"solid", "flexible"} and names & {"beam", "wave"}:
+            page.p(f"The solid and flexible models (3D elasticity) are expected to be "
+                   f"{figures.rate_ratio_3d_to_rod - 1:.2%} stiffer than the beam and wave models (rod theory "
+                   f"with straight-bar section constants) for this spring index: the curved-bar correction "
+                   f"(classical figure rate_ratio_3d_to_rod; docs/validation.md).", "note")
     _problems(page, sections, "static_stiffness")
 
     # Modes
