@@ -39,51 +39,49 @@ Eigen::MatrixXd symmetric_product(const SparseMatrix& A, const Eigen::MatrixXd& 
             if (outer[j] - outer[0] >= total * t / threads) split[t++] = j;
         for (; t < threads; ++t) split[t] = n;
     }
-    std::vector<RowBlock> partial(threads > 1 ? threads - 1 : 0);
+    // One output buffer per column range (the first is Y itself), zeroed here: the team OpenMP
+    // gives may be smaller than `threads` (inside a parallel region it is one thread), so each
+    // thread takes every team-th range.
+    std::vector<RowBlock> partial(threads - 1, RowBlock::Zero(n, b));
     RowBlock Y = RowBlock::Zero(n, b);
 
 #pragma omp parallel num_threads(threads) if (threads > 1)
     {
-        int t = 0;
+        int t = 0, team = 1;
 #ifdef _OPENMP
-        t = omp_get_thread_num();
+        t = omp_get_thread_num(), team = omp_get_num_threads();
 #endif
-        RowBlock* out = &Y;
-        if (t > 0) {
-            partial[t - 1] = RowBlock::Zero(n, b);
-            out = &partial[t - 1];
-        }
-        double* y = out->data();
         const double* x = Xr.data();
         std::vector<double> acc(b);
-        for (Eigen::Index j = split[t]; j < split[t + 1]; ++j) {
-            const double* xj = x + j * b;
-            std::fill(acc.begin(), acc.end(), 0.0);
-            const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
-            for (int p = outer[j]; p < end; ++p) {
-                const Eigen::Index i = inner[p];
-                if (i < j) continue;  // upper triangle: not used
-                const double a = val[p];
-                if (i == j) {
-                    for (Eigen::Index k = 0; k < b; ++k) acc[k] += a * xj[k];
-                    continue;
+        for (int range = t; range < threads; range += team) {
+            double* y = range == 0 ? Y.data() : partial[range - 1].data();
+            for (Eigen::Index j = split[range]; j < split[range + 1]; ++j) {
+                const double* xj = x + j * b;
+                std::fill(acc.begin(), acc.end(), 0.0);
+                const int end = nnz ? outer[j] + nnz[j] : outer[j + 1];
+                for (int p = outer[j]; p < end; ++p) {
+                    const Eigen::Index i = inner[p];
+                    if (i < j) continue;  // upper triangle: not used
+                    const double a = val[p];
+                    if (i == j) {
+                        for (Eigen::Index k = 0; k < b; ++k) acc[k] += a * xj[k];
+                        continue;
+                    }
+                    double* yi = y + i * b;
+                    const double* xi = x + i * b;
+                    for (Eigen::Index k = 0; k < b; ++k) {
+                        yi[k] += a * xj[k];   // a_ij x_j into row i
+                        acc[k] += a * xi[k];  // a_ji x_i into row j
+                    }
                 }
-                double* yi = y + i * b;
-                const double* xi = x + i * b;
-                for (Eigen::Index k = 0; k < b; ++k) {
-                    yi[k] += a * xj[k];   // a_ij x_j into row i
-                    acc[k] += a * xi[k];  // a_ji x_i into row j
-                }
+                double* yj = y + j * b;
+                for (Eigen::Index k = 0; k < b; ++k) yj[k] += acc[k];
             }
-            double* yj = y + j * b;
-            for (Eigen::Index k = 0; k < b; ++k) yj[k] += acc[k];
         }
 #pragma omp barrier
-        // Sum the buffers, rows split evenly over the threads.
-        if (threads > 1) {
-            const Eigen::Index r0 = n * t / threads, r1 = n * (t + 1) / threads;
-            for (auto& p : partial) Y.middleRows(r0, r1 - r0) += p.middleRows(r0, r1 - r0);
-        }
+        // Sum the buffers, rows split evenly over the team.
+        const Eigen::Index r0 = n * t / team, r1 = n * (t + 1) / team;
+        for (auto& part : partial) Y.middleRows(r0, r1 - r0) += part.middleRows(r0, r1 - r0);
     }
     return Eigen::MatrixXd(Y);
 }

@@ -106,6 +106,22 @@ TEST_CASE("symmetric_product uses the lower triangle, as selfadjointView<Lower>"
     CHECK_THROWS_AS(symmetric_product(p.K, Eigen::MatrixXd::Ones(3, 2)), InvalidParameter);
 }
 
+TEST_CASE("symmetric_product is right on threads, and when OpenMP gives fewer than asked", "[block-lanczos]") {
+    const Pair p = random_pair(2000, 4);  // 8000 rows: large enough for the threaded path
+    const Eigen::MatrixXd X = Eigen::MatrixXd::Random(p.K.rows(), 6);
+    const Eigen::MatrixXd ref = p.K.selfadjointView<Eigen::Lower>() * X;
+    const int saved = Eigen::nbThreads();
+    Eigen::setNbThreads(2);
+    CHECK((symmetric_product(p.K, X) - ref).norm() < 1e-13 * ref.norm());
+    // Inside a parallel region (nested parallelism off) the team has one thread, though
+    // Eigen::nbThreads() still says 2: every column must still be done.
+    double worst = 0.0;
+#pragma omp parallel num_threads(2) reduction(max : worst)
+    worst = std::max(worst, (symmetric_product(p.K, X) - ref).norm() / ref.norm());
+    Eigen::setNbThreads(saved);
+    CHECK(worst < 1e-13);
+}
+
 TEST_CASE("block Lanczos: first modes of a random sparse pair equal the dense solution", "[block-lanczos]") {
     const Pair p = random_pair(100, 7);  // n = 400
     const Eigen::VectorXd exact = dense_eigenvalues(p.K, p.M);
