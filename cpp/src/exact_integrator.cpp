@@ -105,6 +105,8 @@ private:
     Eigen::VectorXcd propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const;
     void gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, Eigen::VectorXd& g) const;
     double gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, double& rate) const;
+    // Contact c's gap (and rate) at time s into the step of f, on the exact solution from z_.
+    double gap_at(int c, const StepForcing& f, double s, double& rate);
     void add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const;
     // z as interleaved (re, im) reals, the layout ContactState::gaps acts on.
     static Eigen::Map<const Eigen::VectorXd> as_reals(const Eigen::VectorXcd& z) {
@@ -260,6 +262,13 @@ double ExactIntegrator::gap_of(int c, const Eigen::VectorXcd& z, const std::vect
     return g;
 }
 
+double ExactIntegrator::gap_at(int c, const StepForcing& f, double s, double& rate) {
+    const Eigen::VectorXcd z = propagate(z_, f, s);
+    motion_at(f.t0 + s, motion_);
+    ++stats_.root_evaluations;
+    return gap_of(c, z, motion_, rate);
+}
+
 // gap0 and the prescribed DOFs' share of contact c's gap and rate.
 void ExactIntegrator::add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const {
     g += contacts_[c].gap0;
@@ -274,11 +283,8 @@ double ExactIntegrator::locate(int c, const StepForcing& f, double s_new, double
     double x = guess > a && guess < b ? guess : 0.5 * b;
     const double tol = std::max(1e-12 * f.h, 4 * std::numeric_limits<double>::epsilon() * std::abs(f.t0 + f.h));
     for (int iteration = 0; iteration < 200 && b - a > tol; ++iteration) {
-        const Eigen::VectorXcd z = propagate(z_, f, x);
-        motion_at(f.t0 + x, motion_);
-        ++stats_.root_evaluations;
         double rate = 0.0;
-        const double gx = gap_of(c, z, motion_, rate);
+        const double gx = gap_at(c, f, x, rate);
         const bool is_new = across(c, gx);
         if (is_new) b = x;
         else a = x;
@@ -326,11 +332,8 @@ bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new
     for (int k = 1; k < 16; ++k)
         if (p(k / 16.0) < best) best = p(k / 16.0), at = k / 16.0;
     if (!(best < 0.0)) return false;
-    const Eigen::VectorXcd z = propagate(z_, f, at * f.h);
-    motion_at(f.t0 + at * f.h, motion_);
-    ++stats_.root_evaluations;
     double rate = 0.0;
-    if (!across(c, gap_of(c, z, motion_, rate))) return false;
+    if (!across(c, gap_at(c, f, at * f.h, rate))) return false;
     s_new = at * f.h;
     return true;
 }

@@ -46,7 +46,6 @@ struct ContactState {
     std::map<int, StepWeights> grid_steps;   // by substeps per output interval
 };
 
-
 // What every contact state is built from: the system, its drives and contacts, and the drive
 // signals that force the free DOFs (with their interpolation tolerances for rtol).
 class ModalSystem {

@@ -10,7 +10,7 @@ void phi_functions(std::complex<double> z, int K, std::complex<double>* phi) {
     double factorial[14] = {1.0};
     for (int k = 1; k < 14; ++k) factorial[k] = factorial[k - 1] * k;
     if (std::norm(z) >= 16.0) {  // |z| >= 4
-        // Forward recurrence: each step divides by |z| >= 4 > k, so errors do not grow.
+        // Forward recurrence: each step divides the error so far by |z| >= 4, so it does not grow.
         phi[0] = std::exp(z);
         for (int k = 0; k < K; ++k) phi[k + 1] = (phi[k] - 1.0 / factorial[k]) / z;
         return;

@@ -28,7 +28,6 @@ void validate_options(const SimulationOptions& o, Eigen::Index n) {
         throw InvalidParameter("initial_displacement", "must be finite");
 }
 
-
 double simulation_duration(const std::vector<Drive>& drives, Eigen::Index m, const SimulationOptions& options) {
     double duration = options.duration;
     for (std::size_t d = 0; d < drives.size(); ++d) {
