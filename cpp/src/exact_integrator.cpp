@@ -35,7 +35,6 @@ using cplx = std::complex<double>;
 // Largest h |lambda| of a step with contacts: 4 steps per period of the fastest mode, so that a
 // gap cannot cross zero and come back within a step unseen by the Hermite check.
 constexpr double kResolvedPhase = 1.5707963267948966;  // pi / 2
-constexpr double kTwoPi = 6.283185307179586476925;
 
 // Chebyshev-Lobatto nodes on [0, 1], node values -> monomial coefficients in sigma = r / h, and
 // the check point where the node polynomial prod (sigma - node) is largest.

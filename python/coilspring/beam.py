@@ -28,7 +28,6 @@ def _csc(parts) -> sp.csc_matrix:
     return sp.csc_matrix((np.asarray(data), np.asarray(indices), np.asarray(indptr)), shape=tuple(shape))
 
 
-
 class BeamModel:
     """3D two-node Timoshenko beam elements on the centerline, ``elements_per_coil`` per coil.
 

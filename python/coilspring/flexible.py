@@ -22,7 +22,7 @@ import numpy as np
 
 from coilspring import _core
 from coilspring.errors import InvalidParameterError
-from coilspring.results import HarmonicResponse, Modes, SimulationResult
+from coilspring.results import HarmonicResponse, Modes, SimulationResult, frequency_vector
 
 #: Names of the 12 seat-master DOFs in the order of the solid model.
 MASTER_DOFS = ("bottom_ux", "bottom_uy", "bottom_uz", "bottom_rx", "bottom_ry", "bottom_rz",
@@ -266,9 +266,7 @@ class FlexibleModel:
         stress: "von_mises", "max_principal", "min_principal" (points x frequencies) [Pa/m]:
         the peak over one cycle, from the recovered complex components.
         """
-        f = np.asarray(frequencies, dtype=float).ravel()
-        if f.size == 0 or not np.all(np.isfinite(f)) or np.any(f < 0):
-            raise InvalidParameterError("frequencies: must be a non-empty array of finite values >= 0 Hz")
+        f = frequency_vector(np.ravel(frequencies))
         eta = (0.0 if viscous else self.loss_factor) if loss_factor is None else float(loss_factor)
         C = self.damping_matrix() if viscous else np.zeros((0, 0))
         p, top, bottom = self._prescribed()

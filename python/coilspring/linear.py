@@ -5,7 +5,7 @@ import numpy as np
 
 from coilspring.classical import classical_figures
 from coilspring.errors import InvalidParameterError
-from coilspring.results import HarmonicResponse, Modes, frequency_vector, SimulationResult
+from coilspring.results import HarmonicResponse, Modes, SimulationResult, frequency_vector
 from coilspring.spec import SpringSpec
 
 
