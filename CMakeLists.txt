@@ -36,7 +36,7 @@ target_include_directories(coilspring PUBLIC
 target_link_libraries(coilspring PUBLIC Eigen3::Eigen Spectra::Spectra
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband
-  CHOLMOD::CHOLMOD BLAS::BLAS)
+  CHOLMOD::CHOLMOD BLAS::BLAS ${CMAKE_DL_LIBS})
 if(OpenMP_CXX_FOUND)
   target_link_libraries(coilspring PUBLIC OpenMP::OpenMP_CXX)
 endif()

@@ -1,6 +1,12 @@
 #include "blas_products.hpp"
 
+#include <dlfcn.h>
+
 #include <string>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "coilspring/errors.hpp"
 
@@ -30,22 +36,100 @@ void gemm(bool transpose_a, const ConstRef& A, const ConstRef& B, double alpha, 
     dgemm_(&ta, &tb, &m, &n, &k, &alpha, A.data(), &lda, B.data(), &ldb, &beta, C.data(), &ldc);
 }
 
+// OpenBLAS's thread controls, looked up at run time: the BLAS is chosen by the system
+// (Debian's alternatives), and under Python our module's libraries are not in the global
+// symbol scope, so the library is found by its soname.
+struct OpenBlasThreads {
+    void (*set)(int) = nullptr;
+    int (*get)() = nullptr;
+    OpenBlasThreads() {
+        void* lib = dlopen("libopenblas.so.0", RTLD_LAZY | RTLD_NOLOAD);
+        void* scope = lib ? lib : RTLD_DEFAULT;
+        set = reinterpret_cast<void (*)(int)>(dlsym(scope, "openblas_set_num_threads"));
+        get = reinterpret_cast<int (*)()>(dlsym(scope, "openblas_get_num_threads"));
+        if (!set || !get) set = nullptr, get = nullptr;
+    }
+};
+
+const OpenBlasThreads& openblas_threads() {
+    static const OpenBlasThreads threads;
+    return threads;
+}
+
+// Two row halves on two OpenMP threads, when BLAS itself runs on one thread (inside
+// SingleThreadedBlas, or OPENBLAS_NUM_THREADS=1) and the operands are tall.
+constexpr Eigen::Index kMinRowsToSplit = 4096;
+
+bool split_rows(Eigen::Index rows) {
+#ifdef _OPENMP
+    if (rows < kMinRowsToSplit || omp_in_parallel() || omp_get_max_threads() < 2) return false;
+    const OpenBlasThreads& t = openblas_threads();
+    return !t.get || t.get() == 1;
+#else
+    return false;
+#endif
+}
+
+// The rows [begin, end) of half h of `rows`.
+std::pair<Eigen::Index, Eigen::Index> half_rows(Eigen::Index rows, int h) {
+    const Eigen::Index mid = rows / 2;
+    return h == 0 ? std::make_pair(Eigen::Index(0), mid) : std::make_pair(mid, rows);
+}
+
 }  // namespace
+
+SingleThreadedBlas::SingleThreadedBlas() {
+    const OpenBlasThreads& t = openblas_threads();
+    if (!t.set) return;
+    saved_ = t.get();
+    if (saved_ > 1) t.set(1);
+    else saved_ = 0;
+}
+
+SingleThreadedBlas::~SingleThreadedBlas() {
+    if (saved_ > 0) openblas_threads().set(saved_);
+}
 
 Eigen::MatrixXd at_b(const ConstRef& A, const ConstRef& B) {
     Eigen::MatrixXd C(A.cols(), B.cols());
-    gemm(true, A, B, 1.0, 0.0, C);
+    if (!split_rows(A.rows()) || A.rows() != B.rows()) {
+        gemm(true, A, B, 1.0, 0.0, C);
+        return C;
+    }
+    Eigen::MatrixXd second(A.cols(), B.cols());
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+    for (int h = 0; h < 2; ++h) {
+        const auto [begin, end] = half_rows(A.rows(), h);
+        gemm(true, A.middleRows(begin, end - begin), B.middleRows(begin, end - begin), 1.0, 0.0, h == 0 ? C : second);
+    }
+    C += second;
     return C;
 }
 
 Eigen::MatrixXd a_b(const ConstRef& A, const ConstRef& B) {
     Eigen::MatrixXd C(A.rows(), B.cols());
-    gemm(false, A, B, 1.0, 0.0, C);
+    if (!split_rows(A.rows())) {
+        gemm(false, A, B, 1.0, 0.0, C);
+        return C;
+    }
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+    for (int h = 0; h < 2; ++h) {
+        const auto [begin, end] = half_rows(A.rows(), h);
+        gemm(false, A.middleRows(begin, end - begin), B, 1.0, 0.0, C.middleRows(begin, end - begin));
+    }
     return C;
 }
 
 void subtract_a_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B) {
-    gemm(false, A, B, -1.0, 1.0, C);
+    if (!split_rows(A.rows()) || C.rows() != A.rows()) {
+        gemm(false, A, B, -1.0, 1.0, C);
+        return;
+    }
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+    for (int h = 0; h < 2; ++h) {
+        const auto [begin, end] = half_rows(A.rows(), h);
+        gemm(false, A.middleRows(begin, end - begin), B, -1.0, 1.0, C.middleRows(begin, end - begin));
+    }
 }
 
 }  // namespace coilspring::blas

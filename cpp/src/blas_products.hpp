@@ -31,4 +31,18 @@ private:
     int saved_;
 };
 
+// OpenBLAS single-threaded while it lives, restored afterwards: for BLAS calls made from
+// several threads at once (the two-domain factorization), which would otherwise each start
+// OpenBLAS's threads on the same two cores. A no-op for a BLAS without openblas_set_num_threads.
+class SingleThreadedBlas {
+public:
+    SingleThreadedBlas();
+    ~SingleThreadedBlas();
+    SingleThreadedBlas(const SingleThreadedBlas&) = delete;
+    SingleThreadedBlas& operator=(const SingleThreadedBlas&) = delete;
+
+private:
+    int saved_ = 0;  // 0: nothing to restore
+};
+
 }  // namespace coilspring::blas

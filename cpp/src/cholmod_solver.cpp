@@ -7,13 +7,20 @@
 #include <string>
 #include <vector>
 
+#include "cholmod_views.hpp"
 #include "coilspring/errors.hpp"
+#include "two_domain_factor.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace coilspring {
 
 struct CholmodSolver::Impl {
     mutable cholmod_common common;  // CHOLMOD's workspace: solves write to it
-    cholmod_factor* factor = nullptr;
+    cholmod_factor* factor = nullptr;        // whole factorization, or
+    std::unique_ptr<TwoDomainFactor> split;  // two domains (then factor is null)
     Kind kind = Kind::llt;
     Ordering ordering = Ordering::amd;
     int n = 0;
@@ -30,90 +37,18 @@ struct CholmodSolver::Impl {
 
 namespace {
 
-// A cholmod_sparse view of an Eigen compressed column-major matrix (no copy).
-cholmod_sparse view_of(const SparseMatrix& A) {
-    cholmod_sparse s{};
-    s.nrow = A.rows();
-    s.ncol = A.cols();
-    s.nzmax = A.nonZeros();
-    s.p = const_cast<int*>(A.outerIndexPtr());
-    s.i = const_cast<int*>(A.innerIndexPtr());
-    s.x = const_cast<double*>(A.valuePtr());
-    s.stype = -1;  // symmetric, lower triangle used
-    s.itype = CHOLMOD_INT;
-    s.xtype = CHOLMOD_REAL;
-    s.dtype = CHOLMOD_DOUBLE;
-    s.sorted = 1;
-    s.packed = 1;
-    return s;
-}
-
-cholmod_dense view_of(double* data, int rows, int cols) {
-    cholmod_dense d{};
-    d.nrow = rows;
-    d.ncol = cols;
-    d.nzmax = static_cast<size_t>(rows) * cols;
-    d.d = rows;
-    d.x = data;
-    d.xtype = CHOLMOD_REAL;
-    d.dtype = CHOLMOD_DOUBLE;
-    return d;
-}
-
-// METIS nested-dissection ordering of A's graph with consecutive columns of identical pattern
-// merged into one vertex (for FE matrices: the DOFs of a node), expanded back to the columns.
-// Any permutation is valid: a poor grouping (e.g. an unsymmetric stored pattern) only costs
-// fill, never correctness. Returns false when METIS fails (the caller falls back to AMD).
-bool compressed_metis_ordering(const SparseMatrix& A, cholmod_common& c, std::vector<int>& perm) {
-    const int n = static_cast<int>(A.cols());
-    const int* p = A.outerIndexPtr();
-    const int* rows = A.innerIndexPtr();
-    std::vector<int> group(n), first;
-    first.reserve(n / 3 + 1);
-    for (int j = 0; j < n; ++j) {
-        const bool same = j > 0 && p[j + 1] - p[j] == p[j] - p[j - 1] && std::equal(rows + p[j], rows + p[j + 1], rows + p[j - 1]);
-        if (!same) first.push_back(j);
-        group[j] = static_cast<int>(first.size()) - 1;
-    }
-    const int ng = static_cast<int>(first.size());
-    first.push_back(n);
-    // Lower triangle of the group graph (CHOLMOD symmetrizes it).
-    std::vector<int> gp(ng + 1, 0), gi;
-    gi.reserve(A.nonZeros() / 9 + ng);
-    std::vector<int> mark(ng, -1);
-    for (int g = 0; g < ng; ++g) {
-        const int j = first[g];
-        const size_t begin = gi.size();
-        for (int q = p[j]; q < p[j + 1]; ++q) {
-            const int h = group[rows[q]];
-            if (h >= g && mark[h] != g) mark[h] = g, gi.push_back(h);
-        }
-        std::sort(gi.begin() + begin, gi.end());
-        gp[g + 1] = static_cast<int>(gi.size());
-    }
-    cholmod_sparse graph{};
-    graph.nrow = graph.ncol = ng;
-    graph.nzmax = gi.size();
-    graph.p = gp.data();
-    graph.i = gi.data();
-    graph.stype = -1;
-    graph.itype = CHOLMOD_INT;
-    graph.xtype = CHOLMOD_PATTERN;
-    graph.dtype = CHOLMOD_DOUBLE;
-    graph.sorted = 1;
-    graph.packed = 1;
-    std::vector<int> group_perm(ng);
-    if (!cholmod_metis(&graph, nullptr, 0, 0, group_perm.data(), &c) || c.status < CHOLMOD_OK) return false;
-    perm.clear();
-    perm.reserve(n);
-    for (int g : group_perm)
-        for (int j = first[g]; j < first[g + 1]; ++j) perm.push_back(j);
-    return static_cast<int>(perm.size()) == n;
+bool two_threads_available() {
+#ifdef _OPENMP
+    return omp_get_max_threads() >= 2 && !omp_in_parallel();
+#else
+    return false;
+#endif
 }
 
 }  // namespace
 
-CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering ordering) : impl_(std::make_unique<Impl>()) {
+CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering ordering, Domains domains)
+    : impl_(std::make_unique<Impl>()) {
     if (A_in.rows() != A_in.cols() || A_in.rows() == 0)
         throw InvalidParameter("matrix", "must be square and non-empty, got " + std::to_string(A_in.rows()) + " x " +
                                              std::to_string(A_in.cols()));
@@ -137,11 +72,21 @@ CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering order
         c.final_ll = 1;  // simplicial factors are LDL^T unless asked: LL^T detects indefiniteness
     }
     c.quick_return_if_not_posdef = 1;
-    cholmod_sparse view = view_of(*A);
     if (ordering == Ordering::automatic)
         ordering = impl_->n >= kMetisMinRows ? Ordering::metis : Ordering::amd;
+    const bool try_split = kind == Kind::llt && (domains == Domains::two ||
+                                                 (domains == Domains::automatic && impl_->n >= kTwoDomainMinRows &&
+                                                  two_threads_available()));
+    if (try_split) {
+        impl_->split = TwoDomainFactor::factorize(*A, ordering == Ordering::metis);
+        if (impl_->split) {
+            impl_->ordering = ordering;
+            return;
+        }
+    }
+    cholmod_sparse view = cholmod_views::sparse_view(*A);
     std::vector<int> perm;
-    if (ordering == Ordering::metis && !compressed_metis_ordering(*A, c, perm)) ordering = Ordering::amd;
+    if (ordering == Ordering::metis && !cholmod_views::compressed_metis_ordering(*A, c, perm)) ordering = Ordering::amd;
     impl_->ordering = ordering;
     c.nmethods = 1;
     if (ordering == Ordering::metis) {
@@ -172,27 +117,15 @@ CholmodSolver& CholmodSolver::operator=(CholmodSolver&&) noexcept = default;
 CholmodSolver::Kind CholmodSolver::kind() const { return impl_->kind; }
 CholmodSolver::Ordering CholmodSolver::ordering() const { return impl_->ordering; }
 int CholmodSolver::rows() const { return impl_->n; }
+int CholmodSolver::domains() const { return impl_->split ? 2 : 1; }
 
 double CholmodSolver::factor_nonzeros() const {
-    const cholmod_factor* L = impl_->factor;
-    if (L->is_super) {
-        // Each supernode stores a dense nrows x ncols block.
-        const int* super = static_cast<const int*>(L->super);
-        const int* pi = static_cast<const int*>(L->pi);
-        double nz = 0;
-        for (size_t s = 0; s < L->nsuper; ++s)
-            nz += double(pi[s + 1] - pi[s]) * double(super[s + 1] - super[s]);
-        return nz;
-    }
-    const int* nz = static_cast<const int*>(L->nz);
-    double total = 0;
-    for (size_t j = 0; j < L->n; ++j) total += nz[j];
-    return total;
+    return impl_->split ? impl_->split->factor_nonzeros() : cholmod_views::factor_entries(impl_->factor);
 }
 
 int CholmodSolver::negative_pivots() const {
     const cholmod_factor* L = impl_->factor;
-    if (impl_->kind != Kind::ldlt || L->is_ll || L->is_super)
+    if (impl_->kind != Kind::ldlt || !L || L->is_ll || L->is_super)
         throw SolverError("negative_pivots needs an LDL^T factorization (Kind::ldlt)");
     const int* p = static_cast<const int*>(L->p);
     const double* x = static_cast<const double*>(L->x);
@@ -203,8 +136,9 @@ int CholmodSolver::negative_pivots() const {
 }
 
 void CholmodSolver::solve_in_place(const double* x, double* y) const {
+    if (impl_->split) return impl_->split->solve(x, y, 1);
     cholmod_common& c = impl_->common;
-    cholmod_dense b = view_of(const_cast<double*>(x), impl_->n, 1);
+    cholmod_dense b = cholmod_views::dense_view(const_cast<double*>(x), impl_->n, 1, impl_->n);
     cholmod_dense* r = cholmod_solve(CHOLMOD_A, impl_->factor, &b, &c);
     if (!r) throw SolverError("CHOLMOD solve failed (status " + std::to_string(c.status) + ")");
     const double* rx = static_cast<const double*>(r->x);
@@ -224,8 +158,13 @@ Eigen::MatrixXd CholmodSolver::solve(const Eigen::MatrixXd& B) const {
     if (B.rows() != impl_->n)
         throw InvalidParameter("B", "must have " + std::to_string(impl_->n) + " rows, got " + std::to_string(B.rows()));
     if (B.cols() == 0) return Eigen::MatrixXd(impl_->n, 0);
+    if (impl_->split) {
+        Eigen::MatrixXd Y(impl_->n, B.cols());
+        impl_->split->solve(B.data(), Y.data(), static_cast<int>(B.cols()));
+        return Y;
+    }
     cholmod_common& c = impl_->common;
-    cholmod_dense b = view_of(const_cast<double*>(B.data()), impl_->n, static_cast<int>(B.cols()));
+    cholmod_dense b = cholmod_views::dense_view(const_cast<double*>(B.data()), impl_->n, static_cast<int>(B.cols()), impl_->n);
     cholmod_dense* r = cholmod_solve(CHOLMOD_A, impl_->factor, &b, &c);
     if (!r) throw SolverError("CHOLMOD solve failed (status " + std::to_string(c.status) + ")");
     Eigen::MatrixXd Y = Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(r->x), impl_->n, B.cols());

@@ -13,6 +13,13 @@
 // default tries both (AMD, then METIS when AMD's flop count per entry is high) and pays both
 // analyses. METIS here runs on the compressed graph: consecutive columns with the same pattern
 // (the 3 DOFs of a node) become one vertex, which makes it 2x cheaper (1.0 vs 1.6 s at 164k).
+//
+// Two domains (Domains::automatic, LL^T from kTwoDomainMinRows rows with two threads): METIS
+// bisects the graph and the two subdomains are factorized and solved on a thread each, with a
+// dense Schur complement on the separator (src/two_domain_factor.hpp). It is used only when the
+// separator is small (tube-like meshes such as a spring's wire); otherwise, and for LDL^T, the
+// matrix is factorized whole. Measured at 38,769 rows (solid spring, mesh (a)): factorization
+// 0.10 vs 0.35-0.45 s, solves with 8 right-hand sides 17-20 vs 30-35 ms.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
@@ -26,11 +33,15 @@ public:
     enum class Kind { llt, ldlt };
     enum class Ordering { automatic, amd, metis };
     static constexpr int kMetisMinRows = 100000;
+    // automatic: two domains where they pay (see above); one: always whole; two: two domains
+    // whenever the matrix splits well (any size, also on one thread), else whole.
+    enum class Domains { automatic, one, two };
+    static constexpr int kTwoDomainMinRows = 20000;
 
     // Throws InvalidParameter for a non-square or non-finite matrix, SolverError when the
     // factorization fails (not positive definite for llt, zero pivot for ldlt).
     explicit CholmodSolver(const SparseMatrix& A_symmetric, Kind kind = Kind::llt,
-                           Ordering ordering = Ordering::automatic);
+                           Ordering ordering = Ordering::automatic, Domains domains = Domains::automatic);
     ~CholmodSolver();
     CholmodSolver(CholmodSolver&&) noexcept;
     CholmodSolver& operator=(CholmodSolver&&) noexcept;
@@ -44,8 +55,9 @@ public:
 
     Kind kind() const;
     int rows() const;
-    double factor_nonzeros() const;  // entries of L
+    double factor_nonzeros() const;  // entries of L (both domains and the separator's for two)
     Ordering ordering() const;       // the one used (amd or metis)
+    int domains() const;             // 1 (whole) or 2 (two domains on two threads)
     // ldlt only: number of negative entries of D (inertia); throws SolverError for llt.
     int negative_pivots() const;
 

@@ -1,0 +1,58 @@
+#pragma once
+// LL^T of a sparse SPD matrix as two subdomains and their separator, factorized and solved on
+// two threads at once (the top level of nested dissection). Internal to CholmodSolver.
+//
+// Why: on the 2-core machine CHOLMOD's supernodal factorization of a solid spring (a long thin
+// tube: thousands of small supernodes) gets little from OpenBLAS's two threads, and a single
+// thread with the other core idle runs at half speed. Split by METIS's node bisector into
+// A = [A1 0 B1; 0 A2 B2; B1' B2' C], each domain p factorizes [Ap Bp; Bp' C] with the separator
+// ordered last, on its own thread; the last block of its factor, Lp,ss, gives
+// C - Bp' Ap^-1 Bp = Lp,ss Lp,ss', so the separator's Schur complement is
+// S = L1,ss L1,ss' + L2,ss L2,ss' - C (dense, small). A solve is a forward substitution in both
+// domains, a dense solve with S, and a back substitution in both (see solve()).
+// Measured on the paper spring, mesh (a) (38,769 rows, separator 192): factorization 0.10 s
+// against 0.35-0.45 s whole; a solve with 8 right-hand sides 17-20 ms against 30-35 ms.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "coilspring/cholmod_solver.hpp"
+
+namespace coilspring {
+
+class TwoDomainFactor {
+public:
+    // Separator limits: larger separators (compact 3-D meshes rather than tubes) make the dense
+    // Schur complement cost more than the parallel factorization saves.
+    static constexpr int kMaxSeparator = 1500;
+    static constexpr double kMaxSeparatorFraction = 0.05;  // of the rows
+    static constexpr double kMinDomainFraction = 0.25;     // each domain at least this share
+
+    // Analysis and factorization of the lower triangle of A (rows >= 2). Returns nullptr when A
+    // does not split well (separator too large, a domain too small, METIS unavailable); throws
+    // SolverError when A is not positive definite.
+    static std::unique_ptr<TwoDomainFactor> factorize(const SparseMatrix& A, bool metis);
+    ~TwoDomainFactor();
+    TwoDomainFactor(const TwoDomainFactor&) = delete;
+    TwoDomainFactor& operator=(const TwoDomainFactor&) = delete;
+
+    // X = A^-1 B for `columns` right-hand sides, column-major with leading dimension rows().
+    void solve(const double* B, double* X, int columns) const;
+
+    int rows() const { return n_; }
+    int separator_size() const { return static_cast<int>(separator_.size()); }
+    double factor_nonzeros() const;  // entries of both domain factors and of S's factor
+
+private:
+    struct Domain;
+    TwoDomainFactor();
+
+    int n_ = 0;
+    std::vector<int> separator_;  // global rows of the separator, ascending
+    std::array<std::unique_ptr<Domain>, 2> domains_;
+    Eigen::LLT<Eigen::MatrixXd> schur_;
+};
+
+}  // namespace coilspring
