@@ -78,6 +78,17 @@ std::pair<Eigen::Index, Eigen::Index> half_rows(Eigen::Index rows, int h) {
 
 }  // namespace
 
+OneThreadPool::OneThreadPool() {
+    const OpenBlasThreads& t = openblas_threads();
+    if (t.get && t.get() == 1) return;  // OpenMP's pool (an unknown BLAS may be threaded: serial)
+    saved_ = Eigen::nbThreads();
+    Eigen::setNbThreads(1);
+}
+
+OneThreadPool::~OneThreadPool() {
+    if (saved_ > 0) Eigen::setNbThreads(saved_);
+}
+
 SingleThreadedBlas::SingleThreadedBlas() {
     const OpenBlasThreads& t = openblas_threads();
     if (!t.set) return;

@@ -17,18 +17,20 @@ Eigen::MatrixXd a_b(const ConstRef& A, const ConstRef& B);
 // C -= A B
 void subtract_a_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B);
 
-// Eigen's products serial while it lives (Eigen::setNbThreads(1)), restored afterwards: the
-// small dense work of the solvers (eigen-decompositions of the projected matrices) would
-// otherwise start OpenMP threads against OpenBLAS's.
-class SerialEigen {
+// The solver loops take their threads from one pool only, while this lives: when OpenBLAS runs
+// multi-threaded, Eigen's products (and symmetric_product, which follows Eigen::nbThreads())
+// are made serial, for the stalls described above; when OpenBLAS is single-threaded (inside
+// SingleThreadedBlas, as with a two-domain factor), Eigen keeps its OpenMP threads. Restored
+// afterwards.
+class OneThreadPool {
 public:
-    SerialEigen() : saved_(Eigen::nbThreads()) { Eigen::setNbThreads(1); }
-    ~SerialEigen() { Eigen::setNbThreads(saved_); }
-    SerialEigen(const SerialEigen&) = delete;
-    SerialEigen& operator=(const SerialEigen&) = delete;
+    OneThreadPool();
+    ~OneThreadPool();
+    OneThreadPool(const OneThreadPool&) = delete;
+    OneThreadPool& operator=(const OneThreadPool&) = delete;
 
 private:
-    int saved_;
+    int saved_ = 0;  // Eigen's thread count to restore; 0: nothing changed
 };
 
 // OpenBLAS single-threaded while it lives, restored afterwards: for BLAS calls made from

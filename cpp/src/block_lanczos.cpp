@@ -99,7 +99,7 @@ private:
 BlockLanczosResult block_shift_invert_lanczos(const BlockMap& solve, const BlockMap& mass, int n,
                                               const BlockLanczosRequest& r, const ProgressCallback& progress) {
     validate(n, r);
-    const blas::SerialEigen serial;
+    const blas::OneThreadPool one_pool;
     BlockLanczosResult out;
     const int b = std::min(r.block_size, n);
     auto basis_limit = [&](int wanted) {

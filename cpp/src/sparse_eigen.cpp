@@ -145,12 +145,12 @@ bool rayleigh_ritz(const SparseMatrix& K, const SparseMatrix& M, const Eigen::Ma
 EigenSolution solve_on_factor(const SparseMatrix& K, const SparseMatrix& M, const CholmodSolver& solver, double sigma,
                               const EigenRequest& request, const ProgressCallback& progress) {
     const int n = static_cast<int>(K.rows());
-    const blas::SerialEigen serial;  // threads: OpenBLAS's only (blas_products.hpp), or
-    // with a two-domain factor, whose solves run on OpenMP threads with single-threaded BLAS,
-    // OpenMP's only: OpenBLAS's threads would spin against them between the products, so the
-    // products then split their rows over OpenMP threads too.
+    // Threads from one pool (blas_products.hpp): OpenBLAS's, or with a two-domain factor, whose
+    // solves run on OpenMP threads with single-threaded BLAS, OpenMP's (OpenBLAS's threads would
+    // spin against them between the products, which then split their rows over OpenMP threads).
     std::optional<blas::SingleThreadedBlas> serial_blas;
     if (solver.domains() == 2) serial_blas.emplace();
+    const blas::OneThreadPool one_pool;
     EigenSolution out;
     out.shift = sigma;
     report_progress(progress, 0.3, "Lanczos iterations");

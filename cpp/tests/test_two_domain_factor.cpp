@@ -78,8 +78,8 @@ TEST_CASE("Two-domain LL^T solves as the whole factorization does, for both orde
     const SparseMatrix A = strip(400, 5);  // 6000 rows; separator: one grid column, 15 rows
     const SparseMatrix lower = A.triangularView<Eigen::Lower>();
     const int n = static_cast<int>(A.rows());
-    Eigen::MatrixXd X_true(n, 8);
-    for (int j = 0; j < 8; ++j)
+    Eigen::MatrixXd X_true(n, 11);  // a block of 8 and a zero-padded one of 3
+    for (int j = 0; j < 11; ++j)
         X_true.col(j) = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0).array().sin() * (j + 1) + j;
     const Eigen::MatrixXd B = A * X_true;
     const int blas_threads = openblas_threads();

@@ -1,0 +1,22 @@
+#pragma once
+// Triangular solves with a CHOLMOD supernodal LL^T factor on blocks of kWidth = 8 right-hand
+// sides stored row by row (the 8 values of a row contiguous: one AVX-512 register, two AVX2),
+// or on a single one, in the factor's permuted order. Internal to the two-domain factorization.
+//
+// Why not cholmod_solve: with 8 right-hand sides it makes a dtrsm and a dgemm call per
+// supernode, and the wire's factors have thousands of small supernodes (about 18 columns), so
+// BLAS call, packing and gather overheads cost about as much as reading the factor. Here each
+// supernode is one pass over its block with the 8 values of a row in registers (measured on the
+// paper spring's mesh (a), 4.4M entries per domain: see two_domain_factor.hpp).
+#include <cholmod.h>
+
+namespace coilspring::supernodal {
+
+constexpr int kWidth = 8;
+
+// Y <- L^-1 Y, Y: L.n rows x width, row-major; width kWidth or 1 (InvalidParameter otherwise).
+void forward(const cholmod_factor& L, double* Y, int width);
+// Y <- L^-T Y.
+void backward(const cholmod_factor& L, double* Y, int width);
+
+}  // namespace coilspring::supernodal
