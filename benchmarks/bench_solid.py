@@ -133,7 +133,8 @@ def main():
         print(f"  ours  first {N_MODES} modes {ours['modes']:.2f} s [target < {t['modes']} s], "
               f"max residual {ours['max_residual']:.1e}, peak memory {ours['peak_mb']:.0f} MB"
               + (f" [target < {t['memory_mb']} MB]" if "memory_mb" in t else ""))
-        print(f"  ours  solver: {ours['solver']}, CHOLMOD LL^T of K_ff (ordering: AMD below 100k rows, METIS above)")
+        print(f"  ours  solver: {ours['solver']} of K_ff (CHOLMOD supernodal; two domains on two threads when the "
+              "separator is small; ordering AMD below 100k rows, METIS above)")
         print("  ours  frequencies [Hz]: " + " ".join(f"{f:.3f}" for f in ours["frequencies"][:8]) + " ...")
         peers = []
         if not a.skip_scipy:

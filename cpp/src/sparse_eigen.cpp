@@ -150,6 +150,7 @@ EigenSolution solve_on_factor(const SparseMatrix& K, const SparseMatrix& M, cons
     // spin against them between the products, which then split their rows over OpenMP threads).
     std::optional<blas::SingleThreadedBlas> serial_blas;
     if (solver.domains() == 2) serial_blas.emplace();
+    const std::string factor_note = solver.domains() == 2 ? " on a two-domain LL^T" : "";
     const blas::OneThreadPool one_pool;
     EigenSolution out;
     out.shift = sigma;
@@ -198,7 +199,7 @@ EigenSolution solve_on_factor(const SparseMatrix& K, const SparseMatrix& M, cons
             }
             if (refined) {
                 out.method = "block Lanczos (block " + std::to_string(br.block_size) + ", basis " +
-                             std::to_string(res.basis_size) + ")";
+                             std::to_string(res.basis_size) + ")" + factor_note;
                 report_progress(progress, 1.0, "eigen analysis done");
                 return out;
             }
@@ -223,7 +224,7 @@ EigenSolution solve_on_factor(const SparseMatrix& K, const SparseMatrix& M, cons
     std::string failure;
     if (!rayleigh_ritz(K, M, pairs.vectors, lambda_max, out, failure))
         throw SolverError(block_failure.empty() ? failure : block_failure + "; then Spectra Lanczos: " + failure);
-    out.method = block_failure.empty() ? "Lanczos (Spectra)" : "Lanczos (Spectra) after " + block_failure;
+    out.method = (block_failure.empty() ? "Lanczos (Spectra)" : "Lanczos (Spectra) after " + block_failure) + factor_note;
     report_progress(progress, 1.0, "eigen analysis done");
     return out;
 }

@@ -6,8 +6,10 @@
 // Why not cholmod_solve: with 8 right-hand sides it makes a dtrsm and a dgemm call per
 // supernode, and the wire's factors have thousands of small supernodes (about 18 columns), so
 // BLAS call, packing and gather overheads cost about as much as reading the factor. Here each
-// supernode is one pass over its block with the 8 values of a row in registers (measured on the
-// paper spring's mesh (a), 4.4M entries per domain: see two_domain_factor.hpp).
+// supernode is one pass over its block, four columns at a time, with the 8 values of a row in
+// one register. Measured on the paper spring's mesh (a) (4.4M entries per domain, both domains
+// at once): 12-15 ms per 8-vector solve against 17-20 ms with cholmod_solve2, which is close
+// to the memory bandwidth (each solve reads the factors twice, 140 MB at about 11 GB/s).
 #include <cholmod.h>
 
 namespace coilspring::supernodal {

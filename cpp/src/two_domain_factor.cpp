@@ -70,42 +70,23 @@ void on_both_domains(const Task& task) {
 }
 
 // The [interior, separator] block of the lower triangle of A, in local numbering (interior
-// rows 0..ni-1 ascending, then the separator), stored as a lower triangle. Built column by
-// column (counts, fill, sort), which is 3x cheaper than from triplets.
+// rows 0..ni-1 ascending, then the separator), stored as a lower triangle.
 SparseMatrix domain_block(const SparseMatrix& A, const std::vector<int>& interior, const std::vector<int>& separator) {
-    const int ni = static_cast<int>(interior.size()), ns = static_cast<int>(separator.size()), na = ni + ns;
+    const int ni = static_cast<int>(interior.size()), ns = static_cast<int>(separator.size());
     std::vector<int> local(A.rows(), -1);
     for (int i = 0; i < ni; ++i) local[interior[i]] = i;
     for (int k = 0; k < ns; ++k) local[separator[k]] = ni + k;
-    auto global = [&](int lc) { return lc < ni ? interior[lc] : separator[lc - ni]; };
-    // Each lower entry (r, g) of A goes to local column min(local r, local g).
-    auto for_each_entry = [&](auto&& visit) {
-        for (int lc = 0; lc < na; ++lc) {
-            const int g = global(lc);
-            for (SparseMatrix::InnerIterator it(A, g); it; ++it) {
-                const int lr = it.row() >= g ? local[it.row()] : -1;  // lower triangle of A only
-                if (lr >= 0) visit(std::min(lr, lc), std::max(lr, lc), it.value());
-            }
-        }
-    };
-    std::vector<int> start(na + 1, 0);
-    for_each_entry([&](int col, int, double) { ++start[col + 1]; });
-    for (int c = 0; c < na; ++c) start[c + 1] += start[c];
-    std::vector<std::pair<int, double>> entries(start[na]);
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for_each_entry([&](int col, int row, double v) { entries[fill[col]++] = {row, v}; });
-    SparseMatrix block(na, na);
-    block.resizeNonZeros(start[na]);
-    for (int c = 0; c < na; ++c) {
-        std::sort(entries.begin() + start[c], entries.begin() + start[c + 1],
-                  [](const auto& a, const auto& b) { return a.first < b.first; });
-        block.outerIndexPtr()[c] = start[c];
-        for (int q = start[c]; q < start[c + 1]; ++q) {
-            block.innerIndexPtr()[q] = entries[q].first;
-            block.valuePtr()[q] = entries[q].second;
+    std::vector<Eigen::Triplet<double>> entries;
+    for (int lc = 0; lc < ni + ns; ++lc) {
+        const int g = lc < ni ? interior[lc] : separator[lc - ni];
+        for (SparseMatrix::InnerIterator it(A, g); it; ++it) {
+            const int lr = local[it.row()];
+            if (it.row() < g || lr < 0) continue;  // lower triangle of A, rows of this domain
+            entries.emplace_back(std::max(lr, lc), std::min(lr, lc), it.value());
         }
     }
-    block.outerIndexPtr()[na] = start[na];
+    SparseMatrix block(ni + ns, ni + ns);
+    block.setFromTriplets(entries.begin(), entries.end());
     return block;
 }
 

@@ -10,8 +10,9 @@
 // C - Bp' Ap^-1 Bp = Lp,ss Lp,ss', so the separator's Schur complement is
 // S = L1,ss L1,ss' + L2,ss L2,ss' - C (dense, small). A solve is a forward substitution in both
 // domains, a dense solve with S, and a back substitution in both (see solve()).
-// Measured on the paper spring, mesh (a) (38,769 rows, separator 192): factorization 0.10 s
-// against 0.35-0.45 s whole; a solve with 8 right-hand sides 17-20 ms against 30-35 ms.
+// Measured on the paper spring, mesh (a) (38,769 rows, separator 192): the two domain
+// factorizations 0.10-0.15 s (with bisection and analyses 0.18-0.20 s) against 0.35-0.45 s
+// whole; a solve with 8 right-hand sides 12-15 ms (supernodal_solve.hpp) against 30-35 ms.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>

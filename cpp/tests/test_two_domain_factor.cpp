@@ -115,6 +115,7 @@ TEST_CASE("Two-domain LL^T: shift-invert Lanczos finds the closed-form eigenvalu
     REQUIRE(s.eigenvalues.size() == 12);
     for (int k = 0; k < 12; ++k) CHECK(s.eigenvalues(k) == Approx(expect[k]).epsilon(1e-9));
     CHECK(s.residuals.maxCoeff() < 1e-8);
+    CHECK_THAT(s.method, Catch::Contains("two-domain"));
 }
 
 TEST_CASE("Two-domain LL^T rejects a matrix that is not positive definite", "[sparse][two-domain]") {

@@ -19,7 +19,7 @@
 // dense Schur complement on the separator (src/two_domain_factor.hpp). It is used only when the
 // separator is small (tube-like meshes such as a spring's wire); otherwise, and for LDL^T, the
 // matrix is factorized whole. Measured at 38,769 rows (solid spring, mesh (a)): factorization
-// 0.10 vs 0.35-0.45 s, solves with 8 right-hand sides 17-20 vs 30-35 ms.
+// 0.18-0.20 vs 0.40-0.50 s with the analysis, solves with 8 right-hand sides 12-15 vs 30-35 ms.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
