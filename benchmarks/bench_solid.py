@@ -7,9 +7,12 @@ mesh + assembly time, first 20 constrained modes, peak memory (each in its own p
 the same run scipy.sparse.linalg.eigsh (shift-invert, sigma = 0) on our matrices and CalculiX
 (ccx, C3D10, *FREQUENCY) on the same mesh, with our time as a ratio to each.
 
-    .venv/bin/python benchmarks/bench_solid.py [--threads 2] [--only a|a-ring|a24|b] [--skip-scipy] [--skip-ccx]
+    .venv/bin/python benchmarks/bench_solid.py [--threads 2] [--only a|a-ring|a24|b] [--repeat 3]
+                                               [--skip-scipy] [--skip-ccx]
 
-OPENBLAS_NUM_THREADS (and ccx's thread counts) are pinned to --threads (default 2).
+OPENBLAS_NUM_THREADS (and ccx's thread counts) are pinned to --threads (default 2). Ours and
+scipy run --repeat times each, interleaved (ours, scipy, ours, ...), and their median modes times
+are compared: single runs on this 2-core machine vary by 10-20 %. CalculiX runs once.
 """
 import argparse
 import json
@@ -84,6 +87,15 @@ def worker_ccx(label, threads):
     return {"modes": r["seconds"], "frequencies": list(map(float, r["frequencies"]))}
 
 
+def _median_run(runs):
+    """The run with the median modes time (the lower middle one for an even count)."""
+    return sorted(runs, key=lambda r: r["modes"])[(len(runs) - 1) // 2]
+
+
+def _runs_note(runs):
+    return "" if len(runs) < 2 else " (median of " + ", ".join(f"{r['modes']:.2f}" for r in runs) + ")"
+
+
 def run_worker(kind, label, threads, timeout):
     cmd = [sys.executable, __file__, "--worker", kind, "--only", label, "--threads", str(threads)]
     t0 = time.perf_counter()
@@ -107,6 +119,7 @@ def main():
     p.add_argument("--only", choices=sorted(MESHES))
     p.add_argument("--skip-scipy", action="store_true")
     p.add_argument("--skip-ccx", action="store_true")
+    p.add_argument("--repeat", type=int, default=3, help="runs of ours and of scipy; their medians are compared")
     p.add_argument("--timeout", type=float, default=900.0, help="seconds per peer run")
     p.add_argument("--worker", choices=["ours", "scipy", "ccx"], help=argparse.SUPPRESS)
     a = p.parse_args()
@@ -120,25 +133,36 @@ def main():
 
     print(f"solid benchmark: paper spring, {N_MODES} constrained modes, OPENBLAS_NUM_THREADS={a.threads}, "
           f"load average {os.getloadavg()[0]:.1f} at start")
+    if a.repeat < 1:
+        p.error("--repeat must be >= 1")
     for label in ([a.only] if a.only else DEFAULT_RUN):
-        ours = run_worker("ours", label, a.threads, a.timeout)
-        if "dofs" not in ours:
-            print(f"mesh {label}: our run failed: {ours}")
+        our_runs, scipy_runs = [], []
+        for _ in range(a.repeat):  # interleaved, so that both see the same machine
+            our_runs.append(run_worker("ours", label, a.threads, a.timeout))
+            if not a.skip_scipy:
+                scipy_runs.append(run_worker("scipy", label, a.threads, a.timeout))
+        failed = [r for r in our_runs if "dofs" not in r]
+        if failed:
+            print(f"mesh {label}: our run failed: {failed[0]}")
             continue
+        ours = _median_run(our_runs)
         t = TARGETS[label]
         tm = ours["timings"]
         print(f"\nmesh ({label}) {MESHES[label]}: {ours['dofs']} DOFs ({ours['free_dofs']} free)")
         print(f"  ours  mesh+assembly {ours['build']:.2f} s (mesh {tm['mesh']:.2f}, assembly {tm['assembly']:.2f}, "
               f"seat ties {tm['reduction']:.2f}) [target < {t['build']} s]")
-        print(f"  ours  first {N_MODES} modes {ours['modes']:.2f} s [target < {t['modes']} s], "
-              f"max residual {ours['max_residual']:.1e}, peak memory {ours['peak_mb']:.0f} MB"
+        print(f"  ours  first {N_MODES} modes {ours['modes']:.2f} s [target < {t['modes']} s]"
+              + _runs_note(our_runs) + f", max residual {ours['max_residual']:.1e}, peak memory {ours['peak_mb']:.0f} MB"
               + (f" [target < {t['memory_mb']} MB]" if "memory_mb" in t else ""))
         print(f"  ours  solver: {ours['solver']} of K_ff (CHOLMOD supernodal; two domains on two threads when the "
               "separator is small; ordering AMD below 100k rows, METIS above)")
         print("  ours  frequencies [Hz]: " + " ".join(f"{f:.3f}" for f in ours["frequencies"][:8]) + " ...")
         peers = []
         if not a.skip_scipy:
-            peers.append(("scipy eigsh (SuperLU shift-invert)", run_worker("scipy", label, a.threads, a.timeout)))
+            done = [r for r in scipy_runs if "modes" in r]
+            scipy = dict(_median_run(done), note=_runs_note(done)) if len(done) == len(scipy_runs) else \
+                next(r for r in scipy_runs if "modes" not in r)
+            peers.append(("scipy eigsh (SuperLU shift-invert)", scipy))
         if not a.skip_ccx:
             peers.append(("CalculiX ccx C3D10", run_worker("ccx", label, a.threads, a.timeout)))
         for name, r in peers:
@@ -150,8 +174,9 @@ def main():
                 import numpy as np
 
                 dev = np.max(np.abs(np.array(r["frequencies"][:8]) / np.array(ours["frequencies"][:8]) - 1))
-                print(f"  {name}: {N_MODES} modes {r['modes']:.2f} s -> ours is {r['modes'] / ours['modes']:.1f}x "
-                      f"faster (target >= 3x); first 8 frequencies differ by <= {100 * dev:.4f} %")
+                print(f"  {name}: {N_MODES} modes {r['modes']:.2f} s{r.get('note', '')} -> ours is "
+                      f"{r['modes'] / ours['modes']:.1f}x faster (target >= 3x); first 8 frequencies differ by "
+                      f"<= {100 * dev:.4f} %")
     print(f"\nload average {os.getloadavg()[0]:.1f} at the end")
 
 

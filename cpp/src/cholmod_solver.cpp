@@ -47,7 +47,8 @@ bool two_threads_available() {
 
 }  // namespace
 
-CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering ordering, Domains domains)
+CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering ordering, Domains domains,
+                             const std::vector<int>& partition)
     : impl_(std::make_unique<Impl>()) {
     if (A_in.rows() != A_in.cols() || A_in.rows() == 0)
         throw InvalidParameter("matrix", "must be square and non-empty, got " + std::to_string(A_in.rows()) + " x " +
@@ -78,7 +79,7 @@ CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering order
                                                  (domains == Domains::automatic && impl_->n >= kTwoDomainMinRows &&
                                                   two_threads_available()));
     if (try_split) {
-        impl_->split = TwoDomainFactor::factorize(*A, ordering == Ordering::metis);
+        impl_->split = TwoDomainFactor::factorize(*A, ordering == Ordering::metis, partition);
         if (impl_->split) {
             impl_->ordering = ordering;
             return;

@@ -36,6 +36,7 @@ SolidModel::SolidModel(const SpringSpec& spec, const SolidMeshOptions& mesh_opti
     const TieTransformation tie = rigid_tie_transformation(
         mesh_.nodes, {RigidTie{mesh_.bottom_seat, mesh_.bottom_master}, RigidTie{mesh_.top_seat, mesh_.top_master}});
     free_dofs_ = tie.free_dofs;
+    free_nodes_ = tie.free_nodes;
     // T^T K T in blocks (solid_assembly.hpp): the free block is what the static and modal solves
     // factorize, so it is kept as a matrix of its own; the whole reduced matrices are assembled
     // only when asked for (reduced_stiffness(), reduced_mass()).
@@ -61,8 +62,36 @@ const SparseMatrix& SolidModel::reduced_mass() const {
 }
 
 const CholmodSolver& SolidModel::free_solver() const {
-    if (!free_solver_) free_solver_ = std::make_unique<CholmodSolver>(Kff_);
+    if (!free_solver_)
+        free_solver_ = std::make_unique<CholmodSolver>(Kff_, CholmodSolver::Kind::llt, CholmodSolver::Ordering::automatic,
+                                                       CholmodSolver::Domains::automatic, cross_section_partition());
     return *free_solver_;
+}
+
+// The wire's cross-section at the vertex station nearest the middle of the free nodes: elements
+// on either side share only its nodes, so it separates K_ff exactly, as small as METIS's
+// bisector and without its cost (0.03 s at mesh (a), 0.18 s at (b)). Empty (METIS then) when
+// no station qualifies.
+std::vector<int> SolidModel::cross_section_partition() const {
+    const std::vector<double>& stations = mesh_.stations;
+    const int nodes = static_cast<int>(free_nodes_.size());
+    if (stations.size() < 3 || nodes < 3) return {};
+    std::vector<double> theta(nodes);
+    for (int k = 0; k < nodes; ++k) theta[k] = mesh_.theta(free_nodes_[k]);
+    std::vector<double> sorted = theta;
+    std::nth_element(sorted.begin(), sorted.begin() + nodes / 2, sorted.end());
+    const double middle = sorted[nodes / 2];
+    auto next = std::lower_bound(stations.begin() + 1, stations.end() - 1, middle);
+    if (next != stations.begin() + 1 && middle - *(next - 1) < *next - middle) --next;
+    const double cut = *next, tolerance = 1e-9 * (stations.back() - stations.front());
+    std::vector<int> part(3 * static_cast<std::size_t>(nodes));
+    int on_cut = 0;
+    for (int k = 0; k < nodes; ++k) {
+        const int side = std::abs(theta[k] - cut) <= tolerance ? 2 : theta[k] < cut ? 0 : 1;
+        on_cut += side == 2;
+        std::fill(part.begin() + 3 * k, part.begin() + 3 * k + 3, side);
+    }
+    return on_cut > 0 ? part : std::vector<int>{};
 }
 
 std::vector<int> SolidModel::master_dofs() const {

@@ -18,7 +18,7 @@
 namespace coilspring {
 
 struct TwoDomainFactor::Domain {
-    mutable cholmod_common common;  // CHOLMOD's workspace: solves write to it
+    cholmod_common common;             // CHOLMOD workspace of this domain (analysis, factorization)
     cholmod_factor* factor = nullptr;
     std::vector<int> interior;         // local row i < ni -> global row, ascending
     std::vector<int> permuted_global;  // position q < ni of the factor's ordering -> global row
@@ -107,6 +107,22 @@ std::vector<int> separator_last_ordering(const SparseMatrix& block, int ni, bool
     return perm;
 }
 
+// A caller's partition must have one entry 0, 1 or 2 per row, and no entry of A may join sides
+// 0 and 1 (else the domain factors would be of another matrix).
+void check_partition(const SparseMatrix& A, const std::vector<int>& part) {
+    const int n = static_cast<int>(A.rows());
+    if (static_cast<int>(part.size()) != n)
+        throw InvalidParameter("partition", "needs one entry per row (" + std::to_string(n) + "), got " +
+                                                std::to_string(part.size()));
+    for (int v : part)
+        if (v < 0 || v > 2) throw InvalidParameter("partition", "entries must be 0, 1 (sides) or 2 (separator)");
+    for (int j = 0; j < n; ++j)
+        for (SparseMatrix::InnerIterator it(A, j); it; ++it)
+            if (part[j] + part[it.row()] == 1 && it.value() != 0.0)
+                throw InvalidParameter("partition", "does not separate: entry (" + std::to_string(it.row()) + ", " +
+                                                        std::to_string(j) + ") joins sides 0 and 1");
+}
+
 bool separator_is_last(const cholmod_factor* L, int ni) {
     const int* perm = static_cast<const int*>(L->Perm);
     for (size_t q = ni; q < L->n; ++q)
@@ -119,15 +135,20 @@ bool separator_is_last(const cholmod_factor* L, int ni) {
 TwoDomainFactor::TwoDomainFactor() = default;
 TwoDomainFactor::~TwoDomainFactor() = default;
 
-std::unique_ptr<TwoDomainFactor> TwoDomainFactor::factorize(const SparseMatrix& A, bool metis) {
+std::unique_ptr<TwoDomainFactor> TwoDomainFactor::factorize(const SparseMatrix& A, bool metis,
+                                                             const std::vector<int>& partition) {
     const int n = static_cast<int>(A.rows());
     if (n < 2) return nullptr;
     std::unique_ptr<TwoDomainFactor> f(new TwoDomainFactor());
     f->n_ = n;
 
-    // METIS node bisection of A's graph (indistinguishable nodes compressed first).
-    std::vector<int> part(n);
-    {
+    std::vector<int> part;
+    if (!partition.empty()) {
+        check_partition(A, partition);
+        part = partition;
+    } else {
+        // METIS node bisection of A's graph (indistinguishable nodes compressed first).
+        part.resize(n);
         cholmod_common c;
         cholmod_start(&c);
         c.print = 0;

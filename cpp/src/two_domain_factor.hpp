@@ -31,10 +31,13 @@ public:
     static constexpr double kMaxSeparatorFraction = 0.05;  // of the rows
     static constexpr double kMinDomainFraction = 0.25;     // each domain at least this share
 
-    // Analysis and factorization of the lower triangle of A (rows >= 2). Returns nullptr when A
-    // does not split well (separator too large, a domain too small, METIS unavailable); throws
+    // Analysis and factorization of the lower triangle of A (rows >= 2), split by METIS's
+    // bisection or by the caller's `partition` (0 or 1 for the two sides, 2 for the separator,
+    // one per row; InvalidParameter when an entry of A joins sides 0 and 1). Returns nullptr when
+    // A does not split well (separator too large, a domain too small, METIS unavailable); throws
     // SolverError when A is not positive definite.
-    static std::unique_ptr<TwoDomainFactor> factorize(const SparseMatrix& A, bool metis);
+    static std::unique_ptr<TwoDomainFactor> factorize(const SparseMatrix& A, bool metis,
+                                                      const std::vector<int>& partition = {});
     ~TwoDomainFactor();
     TwoDomainFactor(const TwoDomainFactor&) = delete;
     TwoDomainFactor& operator=(const TwoDomainFactor&) = delete;

@@ -191,6 +191,21 @@ TEST_CASE("Solid model: constrained modes, labels, surge frequency", "[solid]") 
     CHECK(model.modes(below).eigen.frequencies_hz.size() == 2);
 }
 
+TEST_CASE("Solid model: K_ff's two-domain LL^T, cut at a cross-section of the wire, gives the whole factor's modes", "[solid]") {
+    const SolidModel& model = coarse_paper();
+    REQUIRE(model.free_dof_count() >= CholmodSolver::kTwoDomainMinRows);
+    EigenRequest r;
+    r.count = 8;
+    const SolidModes split = model.modes(r);
+    CHECK_THAT(split.eigen.method, Catch::Contains("two-domain"));
+    const CholmodSolver whole(model.free_stiffness(), CholmodSolver::Kind::llt, CholmodSolver::Ordering::automatic,
+                              CholmodSolver::Domains::one);
+    const EigenSolution reference = solve_eigen(model.free_stiffness(), model.free_mass(), whole, 0.0, r);
+    REQUIRE(split.eigen.frequencies_hz.size() == 8);
+    for (int k = 0; k < 8; ++k)
+        CHECK(split.eigen.frequencies_hz(k) == Approx(reference.frequencies_hz(k)).epsilon(1e-10));
+}
+
 TEST_CASE("Solid model: first 8 frequencies decrease monotonically under refinement", "[solid]") {
     const SpringSpec spec = paper_spring();
     EigenRequest r;

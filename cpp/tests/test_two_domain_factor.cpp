@@ -137,6 +137,29 @@ TEST_CASE("Two-domain LL^T rejects a matrix that is not positive definite", "[sp
     }
 }
 
+TEST_CASE("Two-domain LL^T on a caller's partition; one that does not separate is rejected", "[sparse][two-domain]") {
+    const int nx = 400, ny = 5;
+    const SparseMatrix A = strip(nx, ny);
+    // Grid column 150 (3 DOFs per node, nodes numbered i * ny + j) separates columns < 150 from > 150.
+    std::vector<int> part(A.rows());
+    for (int k = 0; k < A.rows(); ++k) {
+        const int column = k / (3 * ny);
+        part[k] = column < 150 ? 0 : column == 150 ? 2 : 1;
+    }
+    const CholmodSolver split(A, Kind::llt, Ordering::amd, Domains::two, part);
+    REQUIRE(split.domains() == 2);
+    const Eigen::VectorXd x_true = Eigen::VectorXd::LinSpaced(A.rows(), 1.0, -1.0).array().cos();
+    CHECK((split.solve(Eigen::VectorXd(A * x_true)) - x_true).norm() < 1e-10 * x_true.norm());
+    // Column 150 moved to side 1: columns 149 and 150 are then coupled across the sides.
+    std::vector<int> leaky = part;
+    for (int& p : leaky) p = p == 2 ? 1 : p;
+    CHECK_THROWS_AS(CholmodSolver(A, Kind::llt, Ordering::amd, Domains::two, leaky), InvalidParameter);
+    CHECK_THROWS_AS(CholmodSolver(A, Kind::llt, Ordering::amd, Domains::two, std::vector<int>(10, 0)), InvalidParameter);
+    std::vector<int> bad = part;
+    bad[7] = 3;
+    CHECK_THROWS_AS(CholmodSolver(A, Kind::llt, Ordering::amd, Domains::two, bad), InvalidParameter);
+}
+
 TEST_CASE("Two-domain LL^T falls back to the whole factorization when the separator is large", "[sparse][two-domain]") {
     // A square grid: its separator (one grid line, 1/12 of the rows) exceeds the limit.
     const SparseMatrix A = strip(12, 12);

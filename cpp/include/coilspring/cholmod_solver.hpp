@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
+#include <vector>
 
 namespace coilspring {
 
@@ -40,8 +41,12 @@ public:
 
     // Throws InvalidParameter for a non-square or non-finite matrix, SolverError when the
     // factorization fails (not positive definite for llt, zero pivot for ldlt).
+    // `partition` (optional, for two domains): the caller's split instead of METIS's bisection,
+    // e.g. a cross-section of a swept mesh: 0 or 1 for the two sides, 2 for the separator, one
+    // entry per row. InvalidParameter when it does not separate (an entry joins sides 0 and 1).
     explicit CholmodSolver(const SparseMatrix& A_symmetric, Kind kind = Kind::llt,
-                           Ordering ordering = Ordering::automatic, Domains domains = Domains::automatic);
+                           Ordering ordering = Ordering::automatic, Domains domains = Domains::automatic,
+                           const std::vector<int>& partition = {});
     ~CholmodSolver();
     CholmodSolver(CholmodSolver&&) noexcept;
     CholmodSolver& operator=(CholmodSolver&&) noexcept;

@@ -86,11 +86,13 @@ private:
     SpringSpec spec_;
     SolidMesh mesh_;
     const CholmodSolver& free_solver() const;  // LL^T of K_ff, made on first use and kept
+    std::vector<int> cross_section_partition() const;  // split of K_ff for its two-domain LL^T
 
     SparseMatrix K_, M_, T_;
     SparseMatrix Kff_, Mff_, Kb_, Mb_;  // free blocks and master columns of T^T K T, T^T M T
     mutable std::unique_ptr<SparseMatrix> Kr_, Mr_;  // whole T^T K T, T^T M T, on first use
     int free_dofs_ = 0;
+    std::vector<int> free_nodes_;  // node of each free DOF triple (the untied nodes, in order)
     Eigen::VectorXd lumped_;
     SolidTimings timings_;
     std::unique_ptr<StressRecovery> stress_;
