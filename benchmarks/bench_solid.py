@@ -175,7 +175,7 @@ def main():
 
                 dev = np.max(np.abs(np.array(r["frequencies"][:8]) / np.array(ours["frequencies"][:8]) - 1))
                 print(f"  {name}: {N_MODES} modes {r['modes']:.2f} s{r.get('note', '')} -> ours is "
-                      f"{r['modes'] / ours['modes']:.1f}x faster (target >= 3x); first 8 frequencies differ by "
+                      f"{r['modes'] / ours['modes']:.2f}x faster (target >= 3x); first 8 frequencies differ by "
                       f"<= {100 * dev:.4f} %")
     print(f"\nload average {os.getloadavg()[0]:.1f} at the end")
 

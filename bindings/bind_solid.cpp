@@ -11,11 +11,12 @@
 using namespace coilspring;
 
 namespace {
-py::dict eigen_to_dict(const EigenSolution& s) {
+// Takes the solution: its vectors become the numpy array's buffer, not a copy of it.
+py::dict eigen_to_dict(EigenSolution&& s) {
     py::dict d;
     d["frequencies"] = s.frequencies_hz;
     d["eigenvalues"] = s.eigenvalues;
-    d["vectors"] = s.vectors;
+    d["vectors"] = py::cast(std::move(s.vectors));
     d["residuals"] = s.residuals;
     d["shift"] = s.shift;
     d["operator_applications"] = s.operator_applications;
@@ -50,7 +51,7 @@ void bind_solid(py::module_& m) {
                 py::gil_scoped_release release;
                 s = solve_eigen(K, M, make_request(count, fmax, shift), cb);
             }
-            return eigen_to_dict(s);
+            return eigen_to_dict(std::move(s));
         },
         py::arg("K"), py::arg("M"), py::arg("count") = 0, py::arg("max_frequency") = 0.0, py::arg("shift") = -1.0,
         py::arg("progress") = py::none(),
@@ -139,8 +140,8 @@ void bind_solid(py::module_& m) {
                     py::gil_scoped_release release;
                     md = s.modes(make_request(count, fmax, shift), cb);
                 }
-                py::dict d = eigen_to_dict(md.eigen);
-                d["shapes"] = md.shapes;
+                py::dict d = eigen_to_dict(std::move(md.eigen));
+                d["shapes"] = py::cast(std::move(md.shapes));  // 3 N x modes: moved, not copied
                 d["labels"] = md.labels;
                 d["energy_fractions"] = md.energy_fractions;
                 return d;

@@ -60,6 +60,9 @@ CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering order
         compressed.makeCompressed();
         A = &compressed;
     }
+    if (!partition.empty() && static_cast<Eigen::Index>(partition.size()) != A->rows())
+        throw InvalidParameter("partition", "needs one entry per row (" + std::to_string(A->rows()) + "), got " +
+                                                std::to_string(partition.size()));
     for (Eigen::Index k = 0; k < A->nonZeros(); ++k)
         if (!std::isfinite(A->valuePtr()[k])) throw InvalidParameter("matrix", "entries must be finite");
 

@@ -155,6 +155,7 @@ TEST_CASE("Two-domain LL^T on a caller's partition; one that does not separate i
     for (int& p : leaky) p = p == 2 ? 1 : p;
     CHECK_THROWS_AS(CholmodSolver(A, Kind::llt, Ordering::amd, Domains::two, leaky), InvalidParameter);
     CHECK_THROWS_AS(CholmodSolver(A, Kind::llt, Ordering::amd, Domains::two, std::vector<int>(10, 0)), InvalidParameter);
+    CHECK_THROWS_AS(CholmodSolver(A, Kind::llt, Ordering::amd, Domains::one, std::vector<int>(10, 0)), InvalidParameter);
     std::vector<int> bad = part;
     bad[7] = 3;
     CHECK_THROWS_AS(CholmodSolver(A, Kind::llt, Ordering::amd, Domains::two, bad), InvalidParameter);

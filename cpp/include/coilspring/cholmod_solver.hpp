@@ -41,9 +41,10 @@ public:
 
     // Throws InvalidParameter for a non-square or non-finite matrix, SolverError when the
     // factorization fails (not positive definite for llt, zero pivot for ldlt).
-    // `partition` (optional, for two domains): the caller's split instead of METIS's bisection,
-    // e.g. a cross-section of a swept mesh: 0 or 1 for the two sides, 2 for the separator, one
-    // entry per row. InvalidParameter when it does not separate (an entry joins sides 0 and 1).
+    // `partition` (optional): where two domains are tried, the caller's split instead of METIS's
+    // bisection, e.g. a cross-section of a swept mesh: 0 or 1 for the two sides, 2 for the
+    // separator, one entry per row (InvalidParameter for another length, other values, or an
+    // entry of A that joins sides 0 and 1). Not used for a whole factorization.
     explicit CholmodSolver(const SparseMatrix& A_symmetric, Kind kind = Kind::llt,
                            Ordering ordering = Ordering::automatic, Domains domains = Domains::automatic,
                            const std::vector<int>& partition = {});
