@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 
 #include "coilspring/errors.hpp"
 #include "coilspring/mode_labels.hpp"
@@ -164,15 +165,25 @@ SolidModes SolidModel::modes(const EigenRequest& request, const ProgressCallback
     const int nm = static_cast<int>(m.eigen.frequencies_hz.size());
     m.shapes.resize(3 * mesh_.node_count(), nm);
     m.energy_fractions.resize(nm, 3);
+    m.labels.resize(nm);
     const int n = mesh_.node_count();
+    // Shapes and labels mode by mode, on the OpenMP threads (0.02 s for 20 modes at mesh (a)).
+    std::exception_ptr failure;
+#pragma omp parallel for schedule(dynamic)
     for (int j = 0; j < nm; ++j) {
-        m.shapes.col(j) = expand(Eigen::VectorXd(m.eigen.vectors.col(j)));
-        const Eigen::MatrixXd u = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
-            m.shapes.col(j).data(), n, 3);
-        const ModeEnergy e = classify_mode(mesh_.nodes, mesh_.theta, u, lumped_);
-        m.labels.push_back(e.label);
-        m.energy_fractions.row(j) << e.axial, e.twist, e.lateral;
+        try {
+            m.shapes.col(j) = expand(Eigen::VectorXd(m.eigen.vectors.col(j)));
+            const Eigen::MatrixXd u = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+                m.shapes.col(j).data(), n, 3);
+            const ModeEnergy e = classify_mode(mesh_.nodes, mesh_.theta, u, lumped_);
+            m.labels[j] = e.label;
+            m.energy_fractions.row(j) << e.axial, e.twist, e.lateral;
+        } catch (...) {
+#pragma omp critical(solid_mode_labels)
+            if (!failure) failure = std::current_exception();
+        }
     }
+    if (failure) std::rethrow_exception(failure);
     return m;
 }
 
