@@ -56,15 +56,16 @@ const OpenBlasThreads& openblas_threads() {
     return threads;
 }
 
-// Two row halves on two OpenMP threads, when BLAS itself runs on one thread (inside
-// SingleThreadedBlas, or OPENBLAS_NUM_THREADS=1) and the operands are tall.
+// Two row halves on two OpenMP threads, when OpenBLAS runs on one thread (inside
+// SingleThreadedBlas, or OPENBLAS_NUM_THREADS=1) and the operands are tall. Operands whose sizes
+// do not match are not split, so that gemm's error is thrown outside a parallel region.
 constexpr Eigen::Index kMinRowsToSplit = 4096;
 
-bool split_rows(Eigen::Index rows) {
+bool split_rows(Eigen::Index rows, bool sizes_match) {
 #ifdef _OPENMP
-    if (rows < kMinRowsToSplit || omp_in_parallel() || omp_get_max_threads() < 2) return false;
+    if (!sizes_match || rows < kMinRowsToSplit || omp_in_parallel() || omp_get_max_threads() < 2) return false;
     const OpenBlasThreads& t = openblas_threads();
-    return !t.get || t.get() == 1;
+    return t.get && t.get() == 1;
 #else
     return false;
 #endif
@@ -103,7 +104,7 @@ SingleThreadedBlas::~SingleThreadedBlas() {
 
 Eigen::MatrixXd at_b(const ConstRef& A, const ConstRef& B) {
     Eigen::MatrixXd C(A.cols(), B.cols());
-    if (!split_rows(A.rows()) || A.rows() != B.rows()) {
+    if (!split_rows(A.rows(), A.rows() == B.rows())) {
         gemm(true, A, B, 1.0, 0.0, C);
         return C;
     }
@@ -119,7 +120,7 @@ Eigen::MatrixXd at_b(const ConstRef& A, const ConstRef& B) {
 
 Eigen::MatrixXd a_b(const ConstRef& A, const ConstRef& B) {
     Eigen::MatrixXd C(A.rows(), B.cols());
-    if (!split_rows(A.rows())) {
+    if (!split_rows(A.rows(), A.cols() == B.rows())) {
         gemm(false, A, B, 1.0, 0.0, C);
         return C;
     }
@@ -132,7 +133,7 @@ Eigen::MatrixXd a_b(const ConstRef& A, const ConstRef& B) {
 }
 
 void subtract_a_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B) {
-    if (!split_rows(A.rows()) || C.rows() != A.rows()) {
+    if (!split_rows(A.rows(), C.rows() == A.rows() && C.cols() == B.cols() && A.cols() == B.rows())) {
         gemm(false, A, B, -1.0, 1.0, C);
         return;
     }

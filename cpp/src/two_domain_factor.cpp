@@ -123,6 +123,20 @@ void check_partition(const SparseMatrix& A, const std::vector<int>& part) {
                                                         std::to_string(j) + ") joins sides 0 and 1");
 }
 
+// METIS's node bisection of A's graph (indistinguishable vertices compressed first), in the
+// partition's form. False when METIS fails.
+bool metis_bisection(const SparseMatrix& A, std::vector<int>& part) {
+    part.resize(A.rows());
+    cholmod_common c;
+    cholmod_start(&c);
+    c.print = 0;
+    cholmod_sparse view = cholmod_views::sparse_view(A);
+    const long separator = cholmod_bisect(&view, nullptr, 0, 1, part.data(), &c);
+    const bool ok = separator >= 0 && c.status >= CHOLMOD_OK;
+    cholmod_finish(&c);
+    return ok;
+}
+
 bool separator_is_last(const cholmod_factor* L, int ni) {
     const int* perm = static_cast<const int*>(L->Perm);
     for (size_t q = ni; q < L->n; ++q)
@@ -142,22 +156,9 @@ std::unique_ptr<TwoDomainFactor> TwoDomainFactor::factorize(const SparseMatrix& 
     std::unique_ptr<TwoDomainFactor> f(new TwoDomainFactor());
     f->n_ = n;
 
-    std::vector<int> part;
-    if (!partition.empty()) {
-        check_partition(A, partition);
-        part = partition;
-    } else {
-        // METIS node bisection of A's graph (indistinguishable nodes compressed first).
-        part.resize(n);
-        cholmod_common c;
-        cholmod_start(&c);
-        c.print = 0;
-        cholmod_sparse view = cholmod_views::sparse_view(A);
-        const long separator = cholmod_bisect(&view, nullptr, 0, 1, part.data(), &c);
-        const bool failed = separator < 0 || c.status < CHOLMOD_OK;
-        cholmod_finish(&c);
-        if (failed) return nullptr;
-    }
+    std::vector<int> part = partition;
+    if (!part.empty()) check_partition(A, part);
+    else if (!metis_bisection(A, part)) return nullptr;
     std::array<std::vector<int>, 2> interior;
     for (int i = 0; i < n; ++i) {
         if (part[i] == 2) f->separator_.push_back(i);

@@ -206,6 +206,8 @@ TEST_CASE("BLAS products split their rows over two threads when BLAS is single-t
         CHECK((blas::a_b(A, S) - A * S).norm() < 1e-12 * (A.norm() * S.norm()));
         blas::subtract_a_b(C, A, S);
         CHECK((C - C_expect).norm() < 1e-12 * C_expect.norm());
+        CHECK_THROWS_AS(blas::a_b(A, B), InvalidParameter);  // 13 columns against 9001 rows: an error, not a crash
+        CHECK_THROWS_AS(blas::at_b(A, S), InvalidParameter);
     }
     CHECK(openblas_threads() == before);
 }
