@@ -37,7 +37,9 @@ public:
     // automatic: two domains where they pay (see above); one: always whole; two: two domains
     // whenever the matrix splits well (any size, also on one thread), else whole.
     enum class Domains { automatic, one, two };
-    static constexpr int kTwoDomainMinRows = 20000;
+    // Solid springs, factorization + 20 modes, whole vs two domains: 17k rows 0.27-0.34 vs
+    // 0.11-0.18 s, 28k rows 0.38-0.40 vs 0.19-0.25 s; at 8.6k rows 0.11-0.14 vs 0.07-0.14 s.
+    static constexpr int kTwoDomainMinRows = 10000;
 
     // Throws InvalidParameter for a non-square or non-finite matrix, SolverError when the
     // factorization fails (not positive definite for llt, zero pivot for ldlt).
