@@ -77,6 +77,19 @@ std::pair<Eigen::Index, Eigen::Index> half_rows(Eigen::Index rows, int h) {
     return h == 0 ? std::make_pair(Eigen::Index(0), mid) : std::make_pair(mid, rows);
 }
 
+// C = alpha A B + beta C, on the two row halves at once where split_rows allows.
+void gemm_by_rows(const ConstRef& A, const ConstRef& B, double alpha, double beta, Eigen::Ref<Eigen::MatrixXd> C) {
+    if (!split_rows(A.rows(), C.rows() == A.rows() && C.cols() == B.cols() && A.cols() == B.rows())) {
+        gemm(false, A, B, alpha, beta, C);
+        return;
+    }
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+    for (int h = 0; h < 2; ++h) {
+        const auto [begin, end] = half_rows(A.rows(), h);
+        gemm(false, A.middleRows(begin, end - begin), B, alpha, beta, C.middleRows(begin, end - begin));
+    }
+}
+
 }  // namespace
 
 OneThreadPool::OneThreadPool() {
@@ -120,28 +133,12 @@ Eigen::MatrixXd at_b(const ConstRef& A, const ConstRef& B) {
 
 Eigen::MatrixXd a_b(const ConstRef& A, const ConstRef& B) {
     Eigen::MatrixXd C(A.rows(), B.cols());
-    if (!split_rows(A.rows(), A.cols() == B.rows())) {
-        gemm(false, A, B, 1.0, 0.0, C);
-        return C;
-    }
-#pragma omp parallel for num_threads(2) schedule(static, 1)
-    for (int h = 0; h < 2; ++h) {
-        const auto [begin, end] = half_rows(A.rows(), h);
-        gemm(false, A.middleRows(begin, end - begin), B, 1.0, 0.0, C.middleRows(begin, end - begin));
-    }
+    gemm_by_rows(A, B, 1.0, 0.0, C);
     return C;
 }
 
 void subtract_a_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B) {
-    if (!split_rows(A.rows(), C.rows() == A.rows() && C.cols() == B.cols() && A.cols() == B.rows())) {
-        gemm(false, A, B, -1.0, 1.0, C);
-        return;
-    }
-#pragma omp parallel for num_threads(2) schedule(static, 1)
-    for (int h = 0; h < 2; ++h) {
-        const auto [begin, end] = half_rows(A.rows(), h);
-        gemm(false, A.middleRows(begin, end - begin), B, -1.0, 1.0, C.middleRows(begin, end - begin));
-    }
+    gemm_by_rows(A, B, -1.0, 1.0, C);
 }
 
 }  // namespace coilspring::blas

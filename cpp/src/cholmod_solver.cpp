@@ -11,10 +11,6 @@
 #include "coilspring/errors.hpp"
 #include "two_domain_factor.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace coilspring {
 
 struct CholmodSolver::Impl {
@@ -34,18 +30,6 @@ struct CholmodSolver::Impl {
         cholmod_finish(&common);
     }
 };
-
-namespace {
-
-bool two_threads_available() {
-#ifdef _OPENMP
-    return omp_get_max_threads() >= 2 && !omp_in_parallel();
-#else
-    return false;
-#endif
-}
-
-}  // namespace
 
 CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering ordering, Domains domains,
                              const std::vector<int>& partition)
@@ -80,7 +64,7 @@ CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering order
         ordering = impl_->n >= kMetisMinRows ? Ordering::metis : Ordering::amd;
     const bool try_split = kind == Kind::llt && (domains == Domains::two ||
                                                  (domains == Domains::automatic && impl_->n >= kTwoDomainMinRows &&
-                                                  two_threads_available()));
+                                                  TwoDomainFactor::parallel_available()));
     if (try_split) {
         impl_->split = TwoDomainFactor::factorize(*A, ordering == Ordering::metis, partition);
         if (impl_->split) {

@@ -52,8 +52,7 @@ void on_both_domains(const Task& task) {
             failure[p] = std::current_exception();
         }
     };
-#ifdef _OPENMP
-    if (omp_get_max_threads() >= 2 && !omp_in_parallel()) {
+    if (TwoDomainFactor::parallel_available()) {
         const blas::SingleThreadedBlas serial_blas;
 #pragma omp parallel for num_threads(2) schedule(static, 1)
         for (int p = 0; p < 2; ++p) run(p);
@@ -61,10 +60,6 @@ void on_both_domains(const Task& task) {
         run(0);
         run(1);
     }
-#else
-    run(0);
-    run(1);
-#endif
     for (const std::exception_ptr& f : failure)
         if (f) std::rethrow_exception(f);
 }
@@ -145,6 +140,14 @@ bool separator_is_last(const cholmod_factor* L, int ni) {
 }
 
 }  // namespace
+
+bool TwoDomainFactor::parallel_available() {
+#ifdef _OPENMP
+    return omp_get_max_threads() >= 2 && !omp_in_parallel();
+#else
+    return false;
+#endif
+}
 
 TwoDomainFactor::TwoDomainFactor() = default;
 TwoDomainFactor::~TwoDomainFactor() = default;

@@ -42,6 +42,10 @@ public:
     TwoDomainFactor(const TwoDomainFactor&) = delete;
     TwoDomainFactor& operator=(const TwoDomainFactor&) = delete;
 
+    // Whether OpenMP can run the two domains at once: two threads, not inside a parallel region
+    // (there the domains run one after the other).
+    static bool parallel_available();
+
     // X = A^-1 B for `columns` right-hand sides, column-major with leading dimension rows().
     void solve(const double* B, double* X, int columns) const;
 
