@@ -63,10 +63,22 @@ SparseMatrix identity(Eigen::Index n) {
     return I;
 }
 
-int openblas_threads() {
+// OpenBLAS's thread count (0 without OpenBLAS), and a way to set it: the tests that check it is
+// restored start from a known count of 2, whatever earlier tests left.
+void* openblas_scope() {
     void* lib = dlopen("libopenblas.so.0", RTLD_LAZY | RTLD_NOLOAD);
-    auto get = reinterpret_cast<int (*)()>(dlsym(lib ? lib : RTLD_DEFAULT, "openblas_get_num_threads"));
+    return lib ? lib : RTLD_DEFAULT;
+}
+
+int openblas_threads() {
+    auto get = reinterpret_cast<int (*)()>(dlsym(openblas_scope(), "openblas_get_num_threads"));
     return get ? get() : 0;
+}
+
+int start_with_two_openblas_threads() {
+    auto set = reinterpret_cast<void (*)(int)>(dlsym(openblas_scope(), "openblas_set_num_threads"));
+    if (set) set(2);
+    return openblas_threads();
 }
 
 using Domains = CholmodSolver::Domains;
@@ -82,7 +94,7 @@ TEST_CASE("Two-domain LL^T solves as the whole factorization does, for both orde
     for (int j = 0; j < 11; ++j)
         X_true.col(j) = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0).array().sin() * (j + 1) + j;
     const Eigen::MatrixXd B = A * X_true;
-    const int blas_threads = openblas_threads();
+    const int blas_threads = start_with_two_openblas_threads();
     for (Ordering ordering : {Ordering::amd, Ordering::metis})
         for (const SparseMatrix* stored : {&A, &lower}) {
             const CholmodSolver split(*stored, Kind::llt, ordering, Domains::two);
@@ -198,7 +210,7 @@ TEST_CASE("BLAS products split their rows over two threads when BLAS is single-t
     const Eigen::MatrixXd S = Eigen::MatrixXd::Random(13, 5);
     Eigen::MatrixXd C = Eigen::MatrixXd::Random(9001, 5);
     const Eigen::MatrixXd C_expect = C - A * S;
-    const int before = openblas_threads();
+    const int before = start_with_two_openblas_threads();
     {
         const blas::SingleThreadedBlas serial;
         if (before > 0) CHECK(openblas_threads() == 1);
