@@ -26,13 +26,16 @@ find_package(BLAS REQUIRED)      # dgemm for the block eigen solver (OpenBLAS at
 
 include(GNUInstallDirs)
 
-# One source file per job under cpp/src; new files join the library automatically.
-file(GLOB COILSPRING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp")
+# One source file per job under cpp/src/<subsystem>/ (docs/architecture.md); new files join the
+# library automatically.
+file(GLOB_RECURSE COILSPRING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp")
 add_library(coilspring STATIC ${COILSPRING_SOURCES})
 add_library(coilspring::coilspring ALIAS coilspring)
 target_include_directories(coilspring PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Private headers sit next to their sources and are included as "<subsystem>/<file>.hpp".
+target_include_directories(coilspring PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(coilspring PUBLIC Eigen3::Eigen Spectra::Spectra
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   SUNDIALS::sunmatrixband SUNDIALS::sunlinsolband

@@ -29,11 +29,11 @@ import numpy as np  # noqa: E402
 
 from coilspring import presets  # noqa: E402
 from coilspring.excitation import LinearSweep  # noqa: E402
-from coilspring.flexible import FlexibleModel  # noqa: E402
-from coilspring.frf import spectral_ratio_stiffness  # noqa: E402
+from coilspring.models.flexible import FlexibleModel  # noqa: E402
+from coilspring.workbench.frf import spectral_ratio_stiffness  # noqa: E402
 
 def build_solid(args, spec):
-    from coilspring.solid import MeshOptions, SolidModel
+    from coilspring.models.solid import MeshOptions, SolidModel
 
     mesh = MeshOptions(element_size=args.element_size) if args.element_size else args.mesh
     t0 = time.perf_counter()
@@ -65,7 +65,7 @@ def exudyn_craig_bampton(solid, mode_count):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", choices=["coarse", "medium", "fine"], default="medium",
-                    help="solid model mesh (coilspring.solid.MESHES; medium = converged, the solid default)")
+                    help="solid model mesh (coilspring.models.solid.MESHES; medium = converged, the solid default)")
     ap.add_argument("--element-size", type=float, default=0.0, help="target element size [m] (overrides --mesh)")
     ap.add_argument("--fmax", type=float, default=1000.0)
     ap.add_argument("--sweep-seconds", type=float, default=20.0)

@@ -12,7 +12,7 @@ import time
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "2")
 
 import coilspring  # noqa: E402
-from coilspring import model_registry  # noqa: E402
+from coilspring.models import registry as model_registry  # noqa: E402
 from coilspring.report import build_report  # noqa: E402
 
 TARGET_S = 180.0
@@ -55,14 +55,14 @@ def main():
 
 def convergence(sections):
     """Default level against the fine level: the convergence the report states."""
-    from coilspring.report.compute import MODE_COUNT, _first_modes, _modes
+    from coilspring.report.compute import MODE_COUNT, _first_modes
 
     print("\nconvergence of the default level (relative to the fine level)")
     print(f"{'model':<10} {'static':>10} {'max |df/f| first 8 modes':>26} {'fine build+modes s':>20}")
     for s in sections:
         start = time.perf_counter()
         fine = model_registry.build(s.name, coilspring.presets.paper(), "fine").model
-        fine_modes = _first_modes(_modes(fine, MODE_COUNT)(), 8)
+        fine_modes = _first_modes(model_registry.MODELS[s.name].modes(fine, MODE_COUNT, None), 8)
         k_fine = fine.static_stiffness()
         seconds = time.perf_counter() - start
         dk = (s.static_stiffness - k_fine) / k_fine if s.static_stiffness else float("nan")

@@ -40,7 +40,7 @@ TARGETS = {"a": {"build": 1.0, "modes": 3.0}, "a-ring": {"build": 1.0, "modes": 
 
 def _model(label):
     import coilspring as cs
-    from coilspring.solid import MeshOptions, SolidModel
+    from coilspring.models.solid import MeshOptions, SolidModel
 
     return SolidModel(cs.presets.paper(), mesh=MeshOptions(**MESHES[label]))
 
@@ -80,7 +80,7 @@ def worker_scipy(label):
 
 
 def worker_ccx(label, threads):
-    from coilspring import calculix
+    from coilspring.io import calculix
 
     model = _model(label)
     r = calculix.run_frequencies(model, N_MODES, threads=threads)

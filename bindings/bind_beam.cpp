@@ -2,7 +2,7 @@
 
 #include <pybind11/eigen.h>
 
-#include "coilspring/beam_model.hpp"
+#include "coilspring/models/beam/beam_model.hpp"
 
 using namespace coilspring;
 

@@ -1,6 +1,6 @@
 #include "bindings.hpp"
 
-#include "coilspring/chain_model.hpp"
+#include "coilspring/models/chain/chain_model.hpp"
 
 using namespace coilspring;
 

@@ -1,6 +1,6 @@
 #include "bindings.hpp"
 
-#include "coilspring/dynamics.hpp"
+#include "coilspring/dynamics/dynamics.hpp"
 
 using namespace coilspring;
 

@@ -2,10 +2,10 @@
 
 #include <pybind11/complex.h>
 
-#include "coilspring/craig_bampton.hpp"
-#include "coilspring/flexible_spring.hpp"
-#include "coilspring/modal_stress.hpp"
-#include "coilspring/reduced_harmonic.hpp"
+#include "coilspring/modal/craig_bampton.hpp"
+#include "coilspring/models/flexible/flexible_spring.hpp"
+#include "coilspring/modal/modal_stress.hpp"
+#include "coilspring/modal/reduced_harmonic.hpp"
 
 using namespace coilspring;
 

@@ -3,10 +3,10 @@
 #include <pybind11/eigen.h>
 
 #include "bindings.hpp"
-#include "coilspring/cholmod_solver.hpp"
-#include "coilspring/solid_model.hpp"
-#include "coilspring/sparse_eigen.hpp"
-#include "coilspring/vtu_export.hpp"
+#include "coilspring/linalg/cholmod_solver.hpp"
+#include "coilspring/models/solid/solid_model.hpp"
+#include "coilspring/linalg/sparse_eigen.hpp"
+#include "coilspring/io/vtu_export.hpp"
 
 using namespace coilspring;
 

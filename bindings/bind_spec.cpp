@@ -1,10 +1,10 @@
 #include "bindings.hpp"
 
-#include "coilspring/centerline.hpp"
-#include "coilspring/classical.hpp"
-#include "coilspring/dependencies.hpp"
-#include "coilspring/mode_labels.hpp"
-#include "coilspring/spring_spec.hpp"
+#include "coilspring/spring/centerline.hpp"
+#include "coilspring/spring/classical.hpp"
+#include "coilspring/common/dependencies.hpp"
+#include "coilspring/modal/mode_labels.hpp"
+#include "coilspring/spring/spring_spec.hpp"
 
 using namespace coilspring;
 

@@ -1,6 +1,6 @@
 #include "bindings.hpp"
 
-#include "coilspring/wave_model.hpp"
+#include "coilspring/models/wave/wave_model.hpp"
 
 using namespace coilspring;
 

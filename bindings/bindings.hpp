@@ -9,7 +9,7 @@
 
 #include <string>
 
-#include "coilspring/progress.hpp"
+#include "coilspring/common/progress.hpp"
 
 namespace py = pybind11;
 

@@ -1,6 +1,6 @@
 #include "bindings.hpp"
 
-#include "coilspring/errors.hpp"
+#include "coilspring/common/errors.hpp"
 
 coilspring::ProgressCallback wrap_progress(const py::object& callback) {
     return [callback](double fraction, const std::string& stage) -> bool {

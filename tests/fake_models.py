@@ -77,17 +77,27 @@ class SweepExcitation(SimpleNamespace):
     pass
 
 
+def fake_entry(label):
+    """A registry row that builds and calls AxialWaveModel."""
+    from coilspring.models.registry import ModelEntry
+
+    return ModelEntry(
+        label=label, settings={"coarse": {}, "default": {}, "fine": {}},
+        build=lambda spec, settings, progress, cache: AxialWaveModel(spec, progress=progress),
+        static_stiffness=lambda m: m.static_stiffness(),
+        modes=lambda m, count, progress: m.modes(count=count, progress=progress),
+        harmonic=lambda m, f, progress: m.harmonic(f, progress=progress),
+        simulate=lambda m, excitation, sample_rate, progress: m.simulate(excitation, sample_rate, progress),
+        export_vtu=lambda m, path, fields, progress: m.export_vtu(path, progress=progress))
+
+
 def install(monkeypatch, names=("chain", "solid")):
     """Makes the registry build AxialWaveModel for these model names, and gives the report a
     sweep excitation without the dynamics engine."""
-    from coilspring import model_registry
+    from coilspring.models import registry
     from coilspring.report import compute
 
-    real = model_registry.model_class
-
-    def fake_class(name):
-        return AxialWaveModel if name in names else real(name)
-
-    monkeypatch.setattr(model_registry, "model_class", fake_class)
+    for name in names:
+        monkeypatch.setitem(registry.MODELS, name, fake_entry(registry.LABELS[name]))
     monkeypatch.setattr(compute, "_sweep_excitation", lambda s: SweepExcitation(
         f_start=s.f_start, f_end=s.f_end, duration=s.duration, amplitude=s.amplitude))

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import coilspring as cs
-from coilspring.chain import Contact
+from coilspring.models.chain import Contact
 from coilspring.excitation import FixedSine, LinearSweep
 
 

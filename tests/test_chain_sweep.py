@@ -4,7 +4,7 @@ import pytest
 
 import coilspring as cs
 from coilspring.excitation import FixedSine, LinearSweep
-from coilspring.frf import demodulated_stiffness, spectral_ratio_stiffness
+from coilspring.workbench.frf import demodulated_stiffness, spectral_ratio_stiffness
 
 
 @pytest.fixture(scope="module")

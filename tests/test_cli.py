@@ -1,7 +1,7 @@
 """The command line end to end: every subcommand, every error path (one line, exit code 2).
 
-Models that have landed run on the coarse mesh; the stand-in model (tests/fake_models.py)
-covers the verbs of models that are not importable in this checkout.
+The real models run on the coarse mesh; the stand-in model (tests/fake_models.py) gives
+closed-form answers where a test needs them fast.
 """
 import json
 import subprocess

@@ -8,7 +8,7 @@ import pytest
 
 import coilspring
 from coilspring import InvalidParameterError, _core, presets
-from coilspring.flexible import FlexibleModel, StressPoint
+from coilspring.models.flexible import FlexibleModel, StressPoint
 
 
 COARSE = dict(section_divisions=6, segments_per_coil=10, outer_ring_layers=0)

@@ -6,8 +6,8 @@ import pytest
 
 from coilspring import InvalidParameterError, SolidModel, presets
 from coilspring.excitation import FixedSine, LinearSweep
-from coilspring.flexible import FlexibleModel
-from coilspring.frf import spectral_ratio_stiffness
+from coilspring.models.flexible import FlexibleModel
+from coilspring.workbench.frf import spectral_ratio_stiffness
 
 
 @pytest.fixture(scope="module")

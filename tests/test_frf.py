@@ -4,7 +4,7 @@ import pytest
 from scipy import signal
 
 from coilspring import InvalidParameterError
-from coilspring.frf import demodulated_stiffness, spectral_ratio_stiffness, welch_stiffness
+from coilspring.workbench.frf import demodulated_stiffness, spectral_ratio_stiffness, welch_stiffness
 from sdof_reference import linear_sweep, sdof_sweep_stiffness
 
 

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from coilspring import InvalidParameterError
-from coilspring.compare import compare_stiffness, find_peak, measured_static_stiffness
-from coilspring.measured import (MeasuredSweep, load_sweep_csv, measured_stiffness, save_sweep_csv,
+from coilspring.workbench.compare import compare_stiffness, find_peak, measured_static_stiffness
+from coilspring.workbench.measured import (MeasuredSweep, load_sweep_csv, measured_stiffness, save_sweep_csv,
                                  sweep_frequency_from_signal)
 from sdof_reference import sdof_sweep_stiffness
 

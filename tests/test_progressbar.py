@@ -1,7 +1,7 @@
 """The text progress bar: redraws in place on a terminal, one line per stage elsewhere."""
 import io
 
-from coilspring.progressbar import ProgressBar, step
+from coilspring.cli.progressbar import ProgressBar, step
 
 
 class Terminal(io.StringIO):

@@ -6,13 +6,14 @@ test_report_models.py on the coarse mesh.
 """
 import csv
 import json
-import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import coilspring
 import fake_models
+from coilspring.models import registry
 from coilspring.report import build_report
 
 
@@ -22,11 +23,15 @@ def read_csv(path):
     return rows[0], rows[1:]
 
 
+def _beam_not_buildable(spec, settings, progress, cache):
+    raise ImportError("no beam model in this build")
+
+
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     mp = pytest.MonkeyPatch()
     fake_models.install(mp)
-    mp.setitem(sys.modules, "coilspring.beam", None)  # a model that is not importable, whatever has landed
+    mp.setitem(registry.MODELS, "beam", replace(registry.MODELS["beam"], build=_beam_not_buildable))
     try:
         out = tmp_path_factory.mktemp("report")
         result = build_report(coilspring.presets.paper(), out, models=("linear", "chain", "solid", "beam"),
@@ -52,7 +57,8 @@ def test_report_files_exist_and_hold_finite_numbers(report):
     summary = json.loads((out / "report.json").read_text())
     assert summary["reference_model"] == "solid"
     assert summary["models"]["beam"]["available"] is False
-    assert "not importable" in summary["models"]["beam"]["unavailable_reason"]
+    assert "building it failed" in summary["models"]["beam"]["unavailable_reason"]
+    assert "no beam model in this build" in summary["models"]["beam"]["unavailable_reason"]
     assert json.loads((out / "spec.json").read_text())["wire_diameter"] == 0.04
 
 

@@ -1,7 +1,6 @@
-"""The report with the real models on the coarse mesh: each landed model's section is produced
+"""The report with the real models on the coarse mesh: each model's section is produced
 through its public verbs, its files parse and hold finite numbers, and its figures are sane
-against the classical ones. Models not importable in this checkout are skipped (and listed as
-not available by the report itself)."""
+against the classical ones."""
 import csv
 import json
 
@@ -9,33 +8,22 @@ import numpy as np
 import pytest
 
 import coilspring
-from coilspring import model_registry
+from coilspring.models import registry as model_registry
 from coilspring.report import build_report
 from coilspring.report.compute import SweepSettings
 
-
-def _importable(name):
-    try:
-        model_registry.model_class(name)
-        return True
-    except model_registry.ModelUnavailable:
-        return False
-
-
-LANDED = [n for n in model_registry.MODEL_NAMES if n != "linear" and _importable(n)]
+REAL_MODELS = [n for n in model_registry.MODEL_NAMES if n != "linear"]
 
 
 @pytest.fixture(scope="module")
 def coarse_report(tmp_path_factory):
-    if not LANDED:
-        pytest.skip("no model module has landed in this checkout")
     out = tmp_path_factory.mktemp("models")
-    result = build_report(coilspring.presets.paper(), out, models=("linear", *LANDED), mesh="coarse", quiet=True,
+    result = build_report(coilspring.presets.paper(), out, models=("linear", *REAL_MODELS), mesh="coarse", quiet=True,
                           sweep=SweepSettings(duration=2.0, f_end=100.0))
     return result
 
 
-@pytest.mark.parametrize("name", LANDED or ["none"])
+@pytest.mark.parametrize("name", REAL_MODELS)
 def test_model_section_from_public_verbs(coarse_report, name):
     s = next(s for s in coarse_report.sections if s.name == name)
     assert s.available, s.unavailable_reason

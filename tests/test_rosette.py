@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from coilspring import InvalidParameterError
-from coilspring.rosette import rosette_stress, single_gauge_stress, von_mises_plane
+from coilspring.workbench.rosette import rosette_stress, single_gauge_stress, von_mises_plane
 
 E, NU = 200e9, 0.3
 

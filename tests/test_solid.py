@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import coilspring as cs
-from coilspring import calculix
-from coilspring.solid import MeshOptions, SolidModel
+from coilspring.io import calculix
+from coilspring.models.solid import MeshOptions, SolidModel
 
 COARSE = MeshOptions(section_divisions=6, segments_per_coil=16)  # ~19k DOFs, fast
 

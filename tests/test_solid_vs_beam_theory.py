@@ -19,8 +19,8 @@ import math
 import pytest
 
 import coilspring as cs
-from coilspring.solid import MeshOptions, SolidModel
-from coilspring.wave import WaveModel
+from coilspring.models.solid import MeshOptions, SolidModel
+from coilspring.models.wave import WaveModel
 
 
 def helix_with_index(C):

@@ -1,7 +1,11 @@
-# Catch2 (v2, Debian) unit tests; every test_*.cpp here joins one executable.
+# Catch2 (v2, Debian) unit tests; every .cpp here and in the subsystem folders (mirroring
+# cpp/src's first level) joins one executable.
 find_package(Catch2 REQUIRED)
-file(GLOB COILSPRING_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+file(GLOB_RECURSE COILSPRING_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_executable(coilspring_tests ${COILSPRING_TEST_SOURCES})
+# Tests include test helpers as "<folder>/<file>.hpp" and, where they test internals, the
+# library's private headers the same way.
+target_include_directories(coilspring_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(coilspring_tests PRIVATE coilspring Catch2::Catch2)
 include(Catch)
 catch_discover_tests(coilspring_tests)

@@ -1,6 +1,6 @@
 // Prints the classical figures of the built-in paper spring through the C++ API.
-#include <coilspring/classical.hpp>
-#include <coilspring/spring_spec.hpp>
+#include <coilspring/spring/classical.hpp>
+#include <coilspring/spring/spring_spec.hpp>
 #include <cstdio>
 
 int main() {

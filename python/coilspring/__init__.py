@@ -15,7 +15,7 @@ from importlib import import_module
 from coilspring import presets
 from coilspring.classical import classical_figures
 from coilspring.errors import Cancelled, CoilspringError, InvalidParameterError, SolverError
-from coilspring.linear import LinearSpring
+from coilspring.models.linear import LinearSpring
 from coilspring.results import HarmonicResponse, Modes
 from coilspring.spec import Damping, Material, SpringSpec, load_spec, save_spec
 
@@ -23,11 +23,11 @@ __version__ = "0.1.0"
 
 # Models that live in their own modules, imported on first use to keep start-up fast.
 _LAZY = {
-    "ChainModel": "coilspring.chain",
-    "BeamModel": "coilspring.beam",
-    "WaveModel": "coilspring.wave",
-    "SolidModel": "coilspring.solid",
-    "FlexibleModel": "coilspring.flexible",
+    "ChainModel": "coilspring.models.chain",
+    "BeamModel": "coilspring.models.beam",
+    "WaveModel": "coilspring.models.wave",
+    "SolidModel": "coilspring.models.solid",
+    "FlexibleModel": "coilspring.models.flexible",
 }
 
 

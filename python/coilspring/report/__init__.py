@@ -12,7 +12,7 @@ from typing import List
 
 import numpy as np
 
-from coilspring import model_registry as registry
+from coilspring.models import registry
 from coilspring.classical import FIGURE_ROWS, classical_figures, spec_rows
 from coilspring.report import plots
 from coilspring.report.compute import MODE_COUNT, ModelSection, SweepSettings, compute_section
@@ -144,7 +144,7 @@ def _write_all(page, spec, sections, reference, mesh, sweep, out, result):
     page.h(2, "Bottom reaction force under a sweep")
     page.p(f"Linear sweep {sweep.f_start:g}-{sweep.f_end:g} Hz over {sweep.duration:g} s, amplitude "
            f"{sweep.amplitude * 1e3:g} mm at the top seat, bottom seat fixed; the dots on the K_t plot are K_t "
-           f"estimated from this sweep (coilspring.frf.spectral_ratio_stiffness).", "note")
+           f"estimated from this sweep (coilspring.workbench.frf.spectral_ratio_stiffness).", "note")
     for s in available:
         r = s.sweep
         if r is None:

@@ -1,9 +1,10 @@
 """The numbers behind the report: one ModelSection per model, each produced only through the
-model's public verbs (static_stiffness, modes, harmonic, simulate, stress, export_vtu).
+model's public verbs (static_stiffness, modes, harmonic, simulate, stress, export_vtu), called
+as the model's row in coilspring.models.registry says.
 
-A verb a model lacks, or a module not importable yet, becomes a "not available" note; a verb
-that fails is recorded as a problem with its message (the report shows both). Nothing here
-knows a model's internals.
+A verb a model lacks becomes a note; a model that cannot be built is listed as not available;
+a verb that fails is recorded as a problem with its message (the report shows all three).
+Nothing here knows a model's internals.
 """
 from __future__ import annotations
 
@@ -14,9 +15,9 @@ from typing import Dict, List, Optional
 
 import numpy as np
 
-from coilspring import model_registry as registry
+from coilspring.models import registry
 from coilspring.errors import Cancelled, InvalidParameterError
-from coilspring.progressbar import step
+from coilspring.cli.progressbar import step
 
 #: Constrained modes listed per model (the issue asks for 8 at least).
 MODE_COUNT = 10
@@ -70,15 +71,18 @@ def frequency_grid(modes=None, band=BAND_HZ, step_hz: float = 0.5, loss_factor: 
     return g[(g >= band[0]) & (g <= band[1])]
 
 
-def _run(section: ModelSection, verb: str, fn, quiet: bool, *args, **kwargs):
-    """Calls one verb with a progress bar and timing; a missing verb is a note, a failure a problem."""
+def _run(section: ModelSection, verb: str, quiet: bool, *args):
+    """Calls one verb of the section's model row, fn(*args, progress), with a progress bar and
+    timing; a missing verb is a note, a failure a problem."""
+    entry = registry.MODELS[section.name]
+    fn = getattr(entry, verb)
     if fn is None:
-        section.notes[verb] = f"the {section.name} model has no '{verb}' verb"
+        section.notes[verb] = entry.missing.get(verb, f"the {section.name} model has no '{verb}' verb")
         return None
     start = time.perf_counter()
     try:
         with step(f"{section.name} {verb}", enabled=not quiet) as bar:
-            return registry.call(fn, *args, progress=bar, **kwargs)
+            return fn(*args, bar)
     except (Cancelled, KeyboardInterrupt):
         raise
     except NotImplementedError as err:
@@ -93,17 +97,6 @@ def _run(section: ModelSection, verb: str, fn, quiet: bool, *args, **kwargs):
     finally:
         section.timings[verb] = time.perf_counter() - start
     return None
-
-
-def _modes(model, count):
-    fn = getattr(model, "modes", None)
-    if fn is None:
-        return None
-    if registry.accepts(fn, "count"):
-        return lambda progress=None: registry.call(fn, count=count, progress=progress)
-    if registry.accepts(fn, "n"):
-        return lambda progress=None: registry.call(fn, n=count, progress=progress)
-    return lambda progress=None: registry.call(fn, progress=progress)
 
 
 def _von_mises_amplitude(stress_components: np.ndarray) -> np.ndarray:
@@ -179,9 +172,8 @@ def _mesh_of(model):
 def _sweep_excitation(settings: SweepSettings):
     from coilspring.excitation import LinearSweep  # the dynamics engine's excitation (issue 3)
 
-    kwargs = dict(f_start=settings.f_start, f_end=settings.f_end, duration=settings.duration,
-                  amplitude=settings.amplitude)
-    return registry.call(LinearSweep, **kwargs)
+    return LinearSweep(f_start=settings.f_start, f_end=settings.f_end, duration=settings.duration,
+                       amplitude=settings.amplitude)
 
 
 def compute_section(name: str, spec, level: str, quiet: bool, sweep: SweepSettings,
@@ -191,9 +183,6 @@ def compute_section(name: str, spec, level: str, quiet: bool, sweep: SweepSettin
     try:
         with step(f"{name} build", enabled=not quiet) as bar:
             built = registry.build(name, spec, level, progress=bar, cache=cache)
-    except registry.ModelUnavailable as err:
-        section.available, section.unavailable_reason = False, str(err)
-        return section
     except (Cancelled, KeyboardInterrupt):
         raise
     except Exception as err:
@@ -203,12 +192,12 @@ def compute_section(name: str, spec, level: str, quiet: bool, sweep: SweepSettin
         section.timings["build"] = time.perf_counter() - start
     model, section.settings = built.model, built.settings
 
-    value = _run(section, "static_stiffness", getattr(model, "static_stiffness", None), quiet)
+    value = _run(section, "static_stiffness", quiet, model)
     section.static_stiffness = None if value is None else float(value)
-    all_modes = _run(section, "modes", _modes(model, MODE_COUNT), quiet)
+    all_modes = _run(section, "modes", quiet, model, MODE_COUNT)
     section.modes = _first_modes(all_modes, MODE_COUNT)
     freqs = frequency_grid(all_modes, loss_factor=spec.damping.loss_factor)
-    section.harmonic = _run(section, "harmonic", getattr(model, "harmonic", None), quiet, freqs)
+    section.harmonic = _run(section, "harmonic", quiet, model, freqs)
     _stress_from_harmonic(section, getattr(model, "point_names", None))
     if simulate and name != "linear":
         try:
@@ -216,29 +205,23 @@ def compute_section(name: str, spec, level: str, quiet: bool, sweep: SweepSettin
         except Exception as err:
             section.notes["simulate"] = f"no sweep excitation available ({type(err).__name__}: {err})"
         else:
-            if getattr(model, "simulate", None) is not None:
-                result = _run(section, "simulate", model.simulate, quiet, excitation,
-                              sample_rate=sweep.sample_rate)
-                section.sweep = result
-                if result is not None:
-                    _estimate_from_sweep(section, sweep)
-            else:
-                section.notes["simulate"] = f"the {name} model has no 'simulate' verb"
+            section.sweep = _run(section, "simulate", quiet, model, excitation, sweep.sample_rate)
+            if section.sweep is not None:
+                _estimate_from_sweep(section, sweep)
     section.mesh = _mesh_of(model)
-    if vtu_dir is not None and getattr(model, "export_vtu", None) is not None:
+    if vtu_dir is not None and registry.MODELS[name].export_vtu is not None:
         path = vtu_dir / f"{name}.vtu"
-        fields = _mode_fields(section, model)
-        _run(section, "export_vtu", model.export_vtu, quiet, str(path), **({"fields": fields} if fields else {}))
+        _run(section, "export_vtu", quiet, model, str(path), _mode_fields(section))
         if path.exists():
             section.vtu_files.append(path.name)
     return section
 
 
-def _mode_fields(section, model):
-    """Mode shapes as nodal fields (N x 3) for a VTU writer that takes ``fields``."""
+def _mode_fields(section):
+    """Mode shapes as nodal fields (N x 3) for the VTU writer, where the shapes are nodal."""
     nodes = section.mesh
     shapes = getattr(section.modes, "shapes", None) if section.modes is not None else None
-    if nodes is None or shapes is None or not registry.accepts(model.export_vtu, "fields"):
+    if nodes is None or shapes is None:
         return None
     shapes = np.asarray(shapes)
     if shapes.shape[0] != 3 * len(nodes):
@@ -249,7 +232,7 @@ def _mode_fields(section, model):
 
 def _estimate_from_sweep(section: ModelSection, sweep: SweepSettings):
     """K_t(f) from the simulated sweep with the shared estimator, as a cross-check of harmonic()."""
-    from coilspring.frf import spectral_ratio_stiffness
+    from coilspring.workbench.frf import spectral_ratio_stiffness
 
     r = section.sweep
     try:

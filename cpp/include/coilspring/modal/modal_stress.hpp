@@ -1,0 +1,40 @@
+#pragma once
+// Modal stress recovery: a stress mode per basis vector, stresses of any reduced state, and
+// the derived scalars (von Mises, principal) computed from recovered components only.
+//
+// Component order everywhere: xx, yy, zz, xy, yz, zx (engineering tensor components, Pa).
+// A "component matrix" has 6 rows per point: rows 6p..6p+5 belong to point p.
+#include <Eigen/Core>
+#include <complex>
+
+#include "coilspring/linalg/cholmod_solver.hpp"
+
+namespace coilspring {
+
+// Stress modes: sigma_j = S u_j for every column u_j of a full displacement basis.
+// S: 6 n_points x n_full (sparse stress operator), basis: n_full x r. Returns 6 n_points x r.
+Eigen::MatrixXd stress_modes(const SparseMatrix& stress_operator, const Eigen::MatrixXd& displacement_basis);
+
+// Rows of a stress-mode matrix for the selected points (6 rows each, in the given order).
+Eigen::MatrixXd select_points(const Eigen::MatrixXd& stress_modes, const Eigen::VectorXi& points);
+
+// Stress components of reduced states: modes (6 p x r) times states (r x k) -> 6 p x k.
+// (A plain product; kept here so that every model recovers stresses the same way.)
+Eigen::MatrixXd recover_stress(const Eigen::MatrixXd& stress_modes, const Eigen::MatrixXd& states);
+
+// von Mises stress of each 6-component column block: components 6 p x k -> p x k.
+Eigen::MatrixXd recovered_von_mises(const Eigen::MatrixXd& components);
+// Principal stresses of point p at state k: result rows 3p..3p+2, descending (s1 >= s2 >= s3).
+Eigen::MatrixXd recovered_principal(const Eigen::MatrixXd& components);
+
+// Harmonic stress: complex amplitudes A (6 p x nf), physical stress Re(A e^{i phi}).
+// The peak of von Mises and the extreme principal stresses over one cycle, found on
+// `phases` equally spaced phases refined by a parabola through the best three.
+struct CyclicStress {
+    Eigen::MatrixXd von_mises;      // p x nf, max over the cycle
+    Eigen::MatrixXd max_principal;  // p x nf, max of s1 over the cycle
+    Eigen::MatrixXd min_principal;  // p x nf, min of s3 over the cycle
+};
+CyclicStress cyclic_stress(const Eigen::MatrixXcd& amplitudes, int phases = 72);
+
+}  // namespace coilspring

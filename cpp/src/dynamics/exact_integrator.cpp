@@ -1,0 +1,548 @@
+// Exact integration of a PartitionedSystem between contact events (Method::exact).
+//
+// With the set of closed contacts fixed, y = [q; v] obeys y' = A y + b(t) with
+//   A = [[0, I], [-M^-1 K_A, -M^-1 C]],  K_A = K + sum_closed k a a^T,
+// and b linear in the drive signals (s_d, s_d', s_d'') and a constant (closed gaps' gap0).
+// In the eigenbasis A = V Lambda V^-1 of each contact state (modal_states.cpp) each mode obeys z_j' = lambda_j z_j + G_j . u(t), which is
+// solved exactly over a step once u is replaced by its degree-5 interpolant on Chebyshev-Lobatto
+// nodes (phi functions, phi_functions.hpp). The only approximation is that interpolant; its error,
+// checked at one extra point per step, is held below 0.1 x rtol x each signal's scale. Steps are
+// the output interval divided by a power of two, so every sample is a step end. Conjugate mode
+// pairs are propagated once: y = Re sum_j w_j V_j z_j with w = 2 for a pair, 1 for a real mode.
+// A contact whose gap changes sign over a step (or whose Hermite cubic dips through zero inside
+// it) is located by safeguarded Newton iteration on the exact solution; the state then changes
+// basis to the new contact set's (cached) modes and the step is finished from the event.
+#include <Eigen/LU>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "coilspring/dynamics/dynamics.hpp"
+#include "coilspring/common/errors.hpp"
+#include "dynamics/dynamics_internal.hpp"
+#include "dynamics/modal_states.hpp"
+#include "dynamics/phi_functions.hpp"
+
+namespace coilspring::detail {
+namespace {
+
+using cplx = std::complex<double>;
+// Largest h |lambda| of a step with contacts: 4 steps per period of the fastest mode, so that a
+// gap cannot cross zero and come back within a step unseen by the Hermite check.
+constexpr double kResolvedPhase = 1.5707963267948966;  // pi / 2
+
+// Chebyshev-Lobatto nodes on [0, 1], node values -> monomial coefficients in sigma = r / h, and
+// the check point where the node polynomial prod (sigma - node) is largest.
+struct Interpolation {
+    std::array<double, kNodes> node{};
+    Eigen::Matrix<double, kNodes, kNodes> to_monomial;
+    std::array<double, kNodes> check_power{};
+    double check = 0.0;
+
+    Interpolation() {
+        Eigen::Matrix<double, kNodes, kNodes> vandermonde;
+        for (int l = 0; l < kNodes; ++l) {
+            node[l] = 0.5 * (1.0 - std::cos(M_PI * l / kDegree));
+            for (int i = 0; i < kNodes; ++i) vandermonde(l, i) = std::pow(node[l], i);
+        }
+        to_monomial = vandermonde.inverse();
+        double best = 0.0;
+        for (int k = 1; k < 4000; ++k) {
+            const double s = k / 4000.0;
+            double w = 1.0;
+            for (double x : node) w *= s - x;
+            if (std::abs(w) > best) best = std::abs(w), check = s;
+        }
+        for (int i = 0; i < kNodes; ++i) check_power[i] = std::pow(check, i);
+    }
+};
+const Interpolation& interpolation() {
+    static const Interpolation I;
+    return I;
+}
+
+// One step's interpolant of the signals.
+struct StepForcing {
+    double t0 = 0.0, h = 0.0;
+    Eigen::VectorXd coeff;                   // kNodes x signals monomial coefficients, (i, sig) -> i*ns + sig
+    double error_ratio = 0.0;                // worst |interpolant - signal| / tolerance at the check point
+};
+
+// The value of a drive signal (s, s' or s'') in a motion sample.
+double signal_value(const Signal& signal, const MotionSample& ms) {
+    return signal.order == 0 ? ms.value : signal.order == 1 ? ms.velocity : ms.acceleration;
+}
+
+class ExactIntegrator {
+public:
+    ExactIntegrator(const PartitionedSystem& system, const std::vector<Drive>& drives,
+                    const std::vector<GapContact>& contacts, const SimulationOptions& options, double duration)
+        : sys_(system), drives_(drives), contacts_(contacts), options_(options), duration_(duration),
+          n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
+          nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
+          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()) {
+        motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
+    }
+
+    SimulationOutput run();
+
+private:
+    ContactState& state_for(const std::vector<char>& active);
+    StepWeights weights(const ContactState& cs, double h) {
+        ++stats_.jacobian_evaluations;
+        return modal_.weights(cs, h);
+    }
+    void motion_at(double t, std::vector<MotionSample>& out);
+    const StepForcing& forcing(double t0, double t1);
+    static void apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
+                      Eigen::VectorXcd& z1);
+    Eigen::VectorXcd propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const;
+    void gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, Eigen::VectorXd& g) const;
+    double gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, double& rate) const;
+    // Contact c's gap (and rate) at time s into the step of f, on the exact solution from z_.
+    double gap_at(int c, const StepForcing& f, double s, double& rate);
+    void add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const;
+    // z as interleaved (re, im) reals, the layout ContactState::gaps acts on.
+    static Eigen::Map<const Eigen::VectorXd> as_reals(const Eigen::VectorXcd& z) {
+        return {reinterpret_cast<const double*>(z.data()), 2 * z.size()};
+    }
+    bool advance(double t0, double t1, bool grid, int substeps, double& worst_ratio);
+    double locate(int c, const StepForcing& f, double s_new, double guess);
+    struct HermiteGap {
+        double g0, d0, g1, d1;  // value and rate x h at x = 0 and x = 1
+        double operator()(double x) const {
+            const double x2 = x * x, x3 = x2 * x;
+            return (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
+        }
+    };
+    HermiteGap hermite_gap(int c, double h) const;
+    double hermite_root(int c, double h, double s_new) const;
+    // True when gap value g lies on the side contact c is not in yet (it has crossed).
+    bool across(int c, double g) const { return active_[c] ? g > 0.0 : g < 0.0; }
+    bool hidden_crossing(int c, const StepForcing& f, double& s_new);
+    void switch_state(double t_event);
+    void record(Eigen::Index k, SimulationOutput& out);
+    bool is_breakpoint(double t) const { return std::binary_search(breakpoints_.begin(), breakpoints_.end(), t); }
+
+    const PartitionedSystem& sys_;
+    const std::vector<Drive>& drives_;
+    const std::vector<GapContact>& contacts_;
+    const SimulationOptions& options_;
+    const double duration_;
+    const Eigen::Index n_, m_;
+    const int nd_, nc_;
+    const ModalSystem modal_;
+    const std::vector<Signal>& signals_;
+    const Eigen::MatrixXd& ap_shape_;        // contacts x drives: a_prescribed . shape_d
+    std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
+
+    std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
+    ContactState* cs_ = nullptr;
+    std::vector<char> active_;
+    Eigen::VectorXcd z_;
+    Eigen::VectorXd gaps_start_, gaps_end_;  // gap and rate of every contact at the step ends
+    std::vector<ContactEvent> events_;
+
+    std::vector<MotionSample> motion_, cached_motion_, check_motion_;
+    StepForcing step_;                                    // the current step's interpolant
+    Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
+    Eigen::VectorXcd z_end_, z_event_;
+    Eigen::VectorXd gaps_event_;
+    struct Crossing {
+        double estimate;   // Hermite estimate of the time in the step
+        int contact;
+        double s_new;      // a time in the step where the gap is known to be across
+        bool operator<(const Crossing& o) const { return estimate < o.estimate; }
+    };
+    std::vector<Crossing> candidates_;                     // a step's crossings
+    std::vector<char> located_;
+    Eigen::VectorXd u_, x_;                               // record(): drive signals, prescribed motion
+    double cached_t_ = std::numeric_limits<double>::quiet_NaN();
+    IntegratorStats stats_;
+    long stalled_events_ = 0;
+};
+
+ContactState& ExactIntegrator::state_for(const std::vector<char>& active) {
+    auto it = states_.find(active);
+    if (it != states_.end()) return *it->second;
+    auto cs = std::make_unique<ContactState>(modal_.build(active));
+    ++stats_.linear_setups;
+    return *states_.emplace(active, std::move(cs)).first->second;
+}
+
+void ExactIntegrator::motion_at(double t, std::vector<MotionSample>& out) {
+    if (t == cached_t_) {
+        out = cached_motion_;
+        return;
+    }
+    for (int d = 0; d < nd_; ++d) out[d] = drives_[d].motion->at(t);
+    stats_.rhs_evaluations++;
+}
+
+const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
+    const double h = t1 - t0;
+    const Interpolation& I = interpolation();
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    StepForcing& f = step_;
+    f.t0 = t0, f.h = h, f.error_ratio = 0.0;
+    f.coeff.resize(kNodes * ns);
+    Eigen::Matrix<double, kNodes, Eigen::Dynamic>& values = node_values_;
+    values.resize(kNodes, ns);
+    for (int l = 0; l < kNodes; ++l) {
+        // At a drive breakpoint the step ends with the signal's left limit (the next step
+        // starts with its right limit: the cache is then keyed to a different time).
+        const double t = l == kDegree ? (is_breakpoint(t1) ? std::nextafter(t1, t0) : t1) : t0 + I.node[l] * h;
+        motion_at(t, motion_);
+        for (Eigen::Index s = 0; s < ns; ++s) values(l, s) = signal_value(signals_[s], motion_[signals_[s].drive]);
+        if (l == kDegree) cached_t_ = t, cached_motion_ = motion_;
+    }
+    Eigen::Matrix<double, kNodes, Eigen::Dynamic>& c = monomials_;
+    c.noalias() = I.to_monomial * values;
+    for (int i = 0; i < kNodes; ++i)
+        for (Eigen::Index s = 0; s < ns; ++s) f.coeff(i * ns + s) = c(i, s);
+    if (ns) {
+        for (int d = 0; d < nd_; ++d) check_motion_[d] = drives_[d].motion->at(t0 + I.check * h);
+        stats_.rhs_evaluations++;
+        for (Eigen::Index s = 0; s < ns; ++s) {
+            double p = 0.0;
+            for (int i = 0; i < kNodes; ++i) p += c(i, s) * I.check_power[i];
+            const double exact = signal_value(signals_[s], check_motion_[signals_[s].drive]);
+            f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signals_[s].tolerance, 1e-300));
+        }
+    }
+    return f;
+}
+
+// z at t0 + s inside the step of f (0 < s <= h), from z0 at t0: the exact propagation over s of
+// the same interpolant, whose coefficients in (r / s)^i are c_i (s / h)^i.
+Eigen::VectorXcd ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const {
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    Eigen::VectorXd coeff = f.coeff;
+    double power = 1.0;
+    for (int i = 0; i < kNodes; ++i, power *= s / f.h) coeff.segment(i * ns, ns) *= power;
+    Eigen::VectorXcd z;
+    apply(modal_.weights(*cs_, s), z0, coeff, z);
+    return z;
+}
+
+// z1 = e^{lambda h} z0 + forcing . coeff + constant, by hand: forcing is complex, coeff real.
+void ExactIntegrator::apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
+                            Eigen::VectorXcd& z1) {
+    const Eigen::Index K = z0.size(), P = coeff.size();
+    z1.resize(K);
+    z1 = w.decay.cwiseProduct(z0) + w.constant;
+    double* out = reinterpret_cast<double*>(z1.data());
+    const double* W = reinterpret_cast<const double*>(w.forcing.data());
+    for (Eigen::Index p = 0; p < P; ++p) {
+        const double c = coeff(p);
+        const double* col = W + 2 * K * p;
+        for (Eigen::Index j = 0; j < 2 * K; ++j) out[j] += col[j] * c;
+    }
+}
+
+// Gap and gap rate of every contact (g(2c), g(2c + 1)) for modal state z.
+void ExactIntegrator::gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
+                                 Eigen::VectorXd& g) const {
+    g.resize(2 * nc_);
+    g.noalias() = cs_->gaps * as_reals(z);
+    for (int c = 0; c < nc_; ++c) add_prescribed_part(c, motion, g(2 * c), g(2 * c + 1));
+}
+
+double ExactIntegrator::gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
+                               double& rate) const {
+    double g = cs_->gaps.row(2 * c).dot(as_reals(z));
+    rate = cs_->gaps.row(2 * c + 1).dot(as_reals(z));
+    add_prescribed_part(c, motion, g, rate);
+    return g;
+}
+
+double ExactIntegrator::gap_at(int c, const StepForcing& f, double s, double& rate) {
+    const Eigen::VectorXcd z = propagate(z_, f, s);
+    motion_at(f.t0 + s, motion_);
+    ++stats_.root_evaluations;
+    return gap_of(c, z, motion_, rate);
+}
+
+// gap0 and the prescribed DOFs' share of contact c's gap and rate.
+void ExactIntegrator::add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const {
+    g += contacts_[c].gap0;
+    for (int d = 0; d < nd_; ++d) g += ap_shape_(c, d) * motion[d].value, rate += ap_shape_(c, d) * motion[d].velocity;
+}
+
+// Time (from the step start) at which contact c's gap changes sign, within (0, s_new]; the gap
+// has its new sign at s_new. Safeguarded Newton from `guess` on the exact solution; returns a
+// time where the gap has its new sign, within 1e-12 h of the root.
+double ExactIntegrator::locate(int c, const StepForcing& f, double s_new, double guess) {
+    double a = 0.0, b = s_new;
+    double x = guess > a && guess < b ? guess : 0.5 * b;
+    const double tol = std::max(1e-12 * f.h, 4 * std::numeric_limits<double>::epsilon() * std::abs(f.t0 + f.h));
+    for (int iteration = 0; iteration < 200 && b - a > tol; ++iteration) {
+        double rate = 0.0;
+        const double gx = gap_at(c, f, x, rate);
+        const bool is_new = across(c, gx);
+        if (is_new) b = x;
+        else a = x;
+        const double newton = rate != 0.0 ? x - gx / rate : x;
+        // Converged: the root is within tol of x. Return a time on the new side (a hair past
+        // the root when x is short of it), so that the contact's new state matches its gap.
+        if (std::abs(newton - x) < tol) return is_new ? x : std::min(b, x + 2.0 * std::abs(newton - x) + tol);
+        x = newton > a && newton < b ? newton : 0.5 * (a + b);
+    }
+    return b;
+}
+
+// Contact c's gap over the step as the Hermite cubic through its value and rate at both ends,
+// in x = time / h and signed so that it is > 0 on the contact's old side.
+ExactIntegrator::HermiteGap ExactIntegrator::hermite_gap(int c, double h) const {
+    const double sign = active_[c] ? -1.0 : 1.0;
+    return {sign * gaps_start_(2 * c), sign * gaps_start_(2 * c + 1) * h, sign * gaps_end_(2 * c),
+            sign * gaps_end_(2 * c + 1) * h};
+}
+
+// First time in (0, s_new] where the Hermite cubic reaches contact c's other side: a starting
+// guess for locate().
+double ExactIntegrator::hermite_root(int c, double h, double s_new) const {
+    const HermiteGap p = hermite_gap(c, h);
+    const double end = s_new / h;
+    double lo = 0.0, hi = end;
+    for (int k = 1; k <= 16; ++k)
+        if (p(end * k / 16.0) < 0.0) {
+            hi = end * k / 16.0, lo = end * (k - 1) / 16.0;
+            break;
+        }
+    for (int k = 0; k < 30; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (p(mid) < 0.0 ? hi : lo) = mid;
+    }
+    return hi * h;
+}
+
+// Both ends of the step have the old sign but the Hermite cubic dips through zero between
+// them: returns true and s_new (a time inside with the new sign, exactly checked).
+bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new) {
+    const HermiteGap p = hermite_gap(c, f.h);
+    if (!(p.d0 < 0.0 && p.d1 > 0.0)) return false;  // no turning point towards the other side
+    double best = std::min(p.g0, p.g1), at = 0.0;
+    for (int k = 1; k < 16; ++k)
+        if (p(k / 16.0) < best) best = p(k / 16.0), at = k / 16.0;
+    if (!(best < 0.0)) return false;
+    double rate = 0.0;
+    if (!across(c, gap_at(c, f, at * f.h, rate))) return false;
+    s_new = at * f.h;
+    return true;
+}
+
+void ExactIntegrator::switch_state(double t_event) {
+    const Eigen::VectorXd q = (cs_->Vq * z_).real(), v = (cs_->Vv * z_).real();
+    cs_ = &state_for(active_);
+    Eigen::VectorXd y(2 * n_);
+    y << q, v;
+    z_ = cs_->Vinv * y.cast<cplx>();
+    motion_at(t_event, motion_);
+    gap_values(z_, motion_, gaps_start_);
+    ++stats_.restarts;
+}
+
+// From t0 to t1 (a step on the output grid when `grid`), through any contact events. Returns
+// false, with nothing changed, when a grid step fails the interpolation check (the caller then
+// halves the grid step); other steps that fail it are split in two.
+bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, double& worst_ratio) {
+    double t = t0;
+    while (t < t1) {
+        const double h = t1 - t;
+        const StepForcing& f = forcing(t, t1);
+        const bool on_grid = grid && t == t0;
+        // With contacts, a gap can only be followed (end signs, Hermite check) if the step
+        // resolves the state's fastest mode: a longer step could pass a whole contact unseen.
+        const bool unresolved = nc_ && h * cs_->omega_max > kResolvedPhase;
+        if (f.error_ratio > 1.0 || unresolved) {
+            ++stats_.error_test_failures;
+            if (on_grid) return false;
+            if (!(h > 1e-12))
+                throw SolverError("exact integrator: the drive signals cannot be interpolated to rtol at t = " +
+                                  std::to_string(t) + " s (step below 1e-12 s)");
+            const double mid = t + 0.5 * h;
+            advance(t, mid, false, 0, worst_ratio);
+            advance(mid, t1, false, 0, worst_ratio);
+            return true;
+        }
+        worst_ratio = std::max(worst_ratio, f.error_ratio);
+        if (++stats_.steps > options_.max_steps)
+            throw SolverError("exact integrator: too much work: more than max_steps = " + std::to_string(options_.max_steps) +
+                              " steps, at t = " + std::to_string(t) + " s");
+        stats_.last_step = h;
+        Eigen::VectorXcd& z1 = z_end_;
+        if (on_grid) {
+            auto it = cs_->grid_steps.find(substeps);
+            if (it == cs_->grid_steps.end()) it = cs_->grid_steps.emplace(substeps, weights(*cs_, h)).first;
+            apply(it->second, z_, f.coeff, z1);
+        } else {
+            apply(weights(*cs_, h), z_, f.coeff, z1);
+        }
+        if (nc_ == 0) {
+            z_.swap(z1), t = t1;
+            break;
+        }
+        motion_at(t1, motion_);
+        gap_values(z1, motion_, gaps_end_);
+        // Contacts that change side over the step, ordered by a Hermite estimate of when.
+        candidates_.clear();
+        for (int c = 0; c < nc_; ++c) {
+            double s_new = h;
+            if (!across(c, gaps_end_(2 * c)) && !hidden_crossing(c, f, s_new)) continue;
+            candidates_.push_back({hermite_root(c, h, s_new), c, s_new});
+        }
+        if (candidates_.empty()) {
+            z_.swap(z1), gaps_start_.swap(gaps_end_), t = t1;
+            continue;
+        }
+        std::sort(candidates_.begin(), candidates_.end());
+        // Locate the first precisely; a contact already across by then crossed earlier: locate
+        // that one instead, until none is.
+        const double tol = std::max(1e-12 * h, 4 * std::numeric_limits<double>::epsilon() * std::abs(t1));
+        std::vector<char>& located = located_;
+        located.assign(nc_, 0);
+        const Crossing& first = candidates_[0];
+        double s_event = locate(first.contact, f, first.s_new, first.estimate);
+        located[first.contact] = 1;
+        for (bool earlier = true; earlier;) {
+            earlier = false;
+            z_event_ = propagate(z_, f, s_event);
+            motion_at(t + s_event, motion_);
+            gap_values(z_event_, motion_, gaps_event_);
+            for (const Crossing& x : candidates_) {
+                const int c = x.contact;
+                if (located[c] || !across(c, gaps_event_(2 * c))) continue;
+                located[c] = 1;
+                const double s_c = locate(c, f, s_event, std::min(x.estimate, 0.5 * s_event));
+                if (s_c < s_event - tol) {
+                    s_event = s_c, earlier = true;
+                    break;
+                }
+            }
+        }
+        const double t_event = t + s_event;
+        stalled_events_ = s_event < 1e-12 * h ? stalled_events_ + 1 : 0;
+        if (stalled_events_ > 1000)
+            throw SolverError("exact integrator: contact events do not advance in time at t = " + std::to_string(t) +
+                              " s (chattering contact); lower the contact stiffness or use method 'bdf'");
+        z_.swap(z_event_);
+        for (const Crossing& x : candidates_)  // every contact across at the event switches
+            if (const int c = x.contact; across(c, gaps_event_(2 * c))) {
+                active_[c] = !active_[c];
+                events_.push_back({t_event, c, static_cast<bool>(active_[c])});
+            }
+        switch_state(t_event);
+        t = t_event;
+    }
+    return true;
+}
+
+void ExactIntegrator::record(Eigen::Index k, SimulationOutput& out) {
+    const double t = out.t(k);
+    motion_at(t, motion_);
+    Eigen::VectorXd &u = u_, &x = x_;
+    u.resize(3 * nd_), x.setZero(m_);
+    for (int d = 0; d < nd_; ++d) {
+        u(3 * d) = motion_[d].value, u(3 * d + 1) = motion_[d].velocity, u(3 * d + 2) = motion_[d].acceleration;
+        x += drives_[d].shape * motion_[d].value;
+    }
+    out.prescribed.row(k) = x.transpose();
+    for (Eigen::Index r = 0; r < m_; ++r) {
+        double acc = cs_->R0(r) + cs_->Ru.row(r).dot(u);
+        for (Eigen::Index j = 0; j < z_.size(); ++j) acc += (cs_->Rz(r, j) * z_(j)).real();
+        out.reactions(k, r) = acc;
+    }
+    out.frequency(k) = nd_ ? drives_[0].motion->frequency(t) : 0.0;
+    if (options_.store_states) {
+        out.states.row(k) = (cs_->Vq * z_).real().transpose();
+        out.velocities.row(k) = (cs_->Vv * z_).real().transpose();
+    }
+}
+
+SimulationOutput ExactIntegrator::run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const StartState start = start_state(sys_, drives_, contacts_, options_);
+    active_ = start.active;
+    cs_ = &state_for(active_);
+    Eigen::VectorXd y(2 * n_);
+    y << start.q, start.v;
+    z_ = cs_->Vinv * y.cast<cplx>();
+    motion_at(0.0, motion_);
+    if (nc_) gap_values(z_, motion_, gaps_start_);
+
+    SimulationOutput out = output_buffers(duration_, options_, n_, m_);
+    const Eigen::Index samples = out.t.size();
+    for (const Drive& d : drives_)
+        for (double b : d.motion->breakpoints())
+            if (b > 0.0 && b < duration_) breakpoints_.push_back(b);
+    std::sort(breakpoints_.begin(), breakpoints_.end());
+    std::size_t next_break = 0;
+
+    const double dt = 1.0 / options_.sample_rate;
+    int min_substeps = 1;
+    if (options_.max_step > 0.0) min_substeps = static_cast<int>(std::ceil(dt / options_.max_step - 1e-9));
+    int substeps = min_substeps;
+    // Substeps of an output interval that resolve the current contact state's fastest mode.
+    const auto resolving = [&] {
+        int m = min_substeps;
+        while (nc_ && dt / m * cs_->omega_max > kResolvedPhase) m *= 2;
+        return m;
+    };
+    record(0, out);
+    report_progress(options_.progress, 0.0, "simulate");
+    const Eigen::Index progress_every = std::max<Eigen::Index>(1, samples / 100);
+    for (Eigen::Index k = 0; k + 1 < samples; ++k) {
+        const double tk = out.t(k), tk1 = out.t(k + 1);
+        substeps = std::max(substeps, resolving());
+        double worst = 0.0;
+        for (int i = 0; i < substeps;) {
+            const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / substeps;
+            const double t1 = i + 1 == substeps ? tk1 : tk + (tk1 - tk) * (i + 1) / substeps;
+            while (next_break < breakpoints_.size() && breakpoints_[next_break] <= t0) ++next_break;
+            if (next_break < breakpoints_.size() && breakpoints_[next_break] < t1) {
+                // A jump in a signal's derivative: the interpolant must not straddle it.
+                advance(t0, breakpoints_[next_break], false, 0, worst);
+                advance(breakpoints_[next_break], t1, false, 0, worst);
+                ++i;
+                continue;
+            }
+            if (advance(t0, t1, true, substeps, worst)) {
+                ++i;
+                continue;
+            }
+            if (substeps > (1 << 24))
+                throw SolverError("exact integrator: more than 2^24 steps per output interval at t = " + std::to_string(t0) +
+                                  " s; the drive cannot be interpolated to rtol");
+            substeps *= 2, i *= 2;  // halve the grid step and retry from the same point
+        }
+        // Halving the step divides the interpolation error by 2^6: double it when that is safe.
+        if (substeps / 2 >= resolving() && worst < 1.0 / 128.0) substeps /= 2;
+        record(k + 1, out);
+        if ((k + 1) % progress_every == 0)
+            report_progress(options_.progress, static_cast<double>(k + 1) / (samples - 1), "simulate");
+    }
+    report_progress(options_.progress, 1.0, "simulate");
+    out.events = std::move(events_);
+    stats_.last_order = kDegree;
+    stats_.jacobian = "exact (" + std::to_string(cs_->lambda.size()) + " modes)";
+    stats_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    out.stats = stats_;
+    return out;
+}
+
+}  // namespace
+
+SimulationOutput simulate_exact(const PartitionedSystem& system, const std::vector<Drive>& drives,
+                                const std::vector<GapContact>& contacts, const SimulationOptions& options,
+                                double duration) {
+    ExactIntegrator integrator(system, drives, contacts, options, duration);
+    return integrator.run();
+}
+
+}  // namespace coilspring::detail

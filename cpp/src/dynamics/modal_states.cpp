@@ -1,0 +1,198 @@
+// The modal form of each contact state of a piecewise-linear system (modal_states.hpp).
+#include "dynamics/modal_states.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <cmath>
+#include <string>
+
+#include "coilspring/common/errors.hpp"
+#include "dynamics/dynamics_internal.hpp"
+#include "dynamics/phi_functions.hpp"
+
+namespace coilspring::detail {
+namespace {
+using cplx = std::complex<double>;
+constexpr double kTwoPi = 6.283185307179586476925;
+constexpr double kMaxCondition = 1e8;   // eigenvector basis condition number accepted
+constexpr double kErrorShare = 0.1;     // interpolation error allowed per step, x rtol x scale
+}  // namespace
+
+ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Drive>& drives,
+                         const std::vector<GapContact>& contacts, double rtol)
+    : sys_(system), drives_(drives), contacts_(contacts), n_(system.free_count()), m_(system.prescribed_count()),
+      nd_(static_cast<int>(drives.size())), nc_(static_cast<int>(contacts.size())), mass_(system.M_ff) {
+    if (mass_.info() != Eigen::Success) throw InvalidParameter("M_ff", "must be symmetric positive definite");
+    const double c_scale = sys_.C_ff.cwiseAbs().maxCoeff();
+    symmetric_damping_ = (sys_.C_ff - sys_.C_ff.transpose()).cwiseAbs().maxCoeff() <= 1e-13 * c_scale;
+    ap_shape_.setZero(nc_, nd_);
+    for (int c = 0; c < nc_; ++c)
+        for (int d = 0; d < nd_; ++d)
+            if (contacts_[c].a_prescribed.size()) ap_shape_(c, d) = contacts_[c].a_prescribed.dot(drives_[d].shape);
+    make_signals(rtol);
+}
+
+void ModalSystem::make_signals(double rtol) {
+    double f_ref = 1.0;
+    for (const Drive& d : drives_) f_ref = std::max(f_ref, d.motion->max_frequency());
+    const double w = kTwoPi * f_ref;
+    for (int d = 0; d < nd_; ++d) {
+        const Eigen::VectorXd& shape = drives_[d].shape;
+        const double scale = std::max(drives_[d].motion->max_abs_value(), 1e-300);
+        const Eigen::VectorXd forces[3] = {-(sys_.K_fp * shape), -(sys_.C_fp * shape), -(sys_.M_fp * shape)};
+        for (int order = 0; order < 3; ++order) {
+            const bool through_contacts = order == 0 && nc_ && ap_shape_.col(d).cwiseAbs().maxCoeff() > 0.0;
+            if (!through_contacts && forces[order].cwiseAbs().maxCoeff() == 0.0) continue;
+            const double tolerance = kErrorShare * rtol * scale * std::pow(w, order);
+            signals_.push_back({d, order, tolerance, forces[order]});
+        }
+    }
+}
+
+ContactState ModalSystem::build(const std::vector<char>& active) const {
+    ContactState cs;
+    const Eigen::Index n = n_, N = 2 * n_;
+    Eigen::MatrixXd K = sys_.K_ff;
+    Eigen::VectorXd constant_force = Eigen::VectorXd::Zero(n);   // -sum k gap0 a
+    Eigen::MatrixXd contact_drive = Eigen::MatrixXd::Zero(n, nd_);   // -sum k (ap.shape_d) a
+    Eigen::MatrixXd Kq_reaction = sys_.K_fp.transpose();          // d R / d q
+    Eigen::MatrixXd Ru = Eigen::MatrixXd::Zero(m_, 3 * nd_);
+    Eigen::VectorXd R0 = Eigen::VectorXd::Zero(m_);
+    for (int c = 0; c < nc_; ++c) {
+        if (!active[c]) continue;
+        const GapContact& g = contacts_[c];
+        K.noalias() += g.stiffness * g.a_free * g.a_free.transpose();
+        constant_force -= g.stiffness * g.gap0 * g.a_free;
+        for (int d = 0; d < nd_; ++d) contact_drive.col(d) -= g.stiffness * ap_shape_(c, d) * g.a_free;
+        if (g.a_prescribed.size()) {  // the reaction includes the contact force on the prescribed DOFs
+            Kq_reaction.noalias() += g.stiffness * g.a_prescribed * g.a_free.transpose();
+            R0 += g.stiffness * g.gap0 * g.a_prescribed;
+            for (int d = 0; d < nd_; ++d) Ru.col(3 * d) += g.stiffness * ap_shape_(c, d) * g.a_prescribed;
+        }
+    }
+    const Eigen::MatrixXd MinvK = mass_.solve(K), MinvC = mass_.solve(sys_.C_ff);
+    // Balanced as D A D^-1 with D = diag(w I, I), w^2 ~ the largest stiffness/mass ratio: the
+    // QR iteration converges reliably (unbalanced, stiff contacts put 1e9 against 1).
+    const double w = std::sqrt(std::max(MinvK.diagonal().cwiseAbs().maxCoeff(), 1e-300));
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+    A.topRightCorner(n, n).setIdentity() *= w;
+    A.bottomLeftCorner(n, n) = -MinvK / w;
+    A.bottomRightCorner(n, n) = -MinvC;
+    Eigen::EigenSolver<Eigen::MatrixXd> es;
+    es.setMaxIterations(200 * N);
+    es.compute(A, true);
+    if (es.info() != Eigen::Success)
+        throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed (" +
+                                std::string(A.allFinite() ? "no convergence" : "non-finite entries") + ")");
+    const Eigen::VectorXcd lambda = es.eigenvalues();
+    Eigen::MatrixXcd V = es.eigenvectors();
+    V.topRows(n) /= w;  // undo the balancing: eigenvectors of A itself
+    // Keep one mode of each conjugate pair (weight 2) and every real mode (weight 1).
+    const double scale = lambda.cwiseAbs().maxCoeff();
+    std::vector<int> kept;
+    std::vector<double> weight;
+    std::vector<char> used(N, 0);
+    for (Eigen::Index j = 0; j < N; ++j) {
+        if (used[j]) continue;
+        used[j] = 1;
+        if (std::abs(lambda(j).imag()) <= 1e-12 * scale) {
+            kept.push_back(static_cast<int>(j)), weight.push_back(1.0);
+            continue;
+        }
+        Eigen::Index partner = -1;
+        for (Eigen::Index k = j + 1; k < N && partner < 0; ++k)
+            if (!used[k] && std::abs(lambda(k) - std::conj(lambda(j))) <= 1e-10 * scale) partner = k;
+        if (partner < 0) throw NotDiagonalizable("exact integrator: complex eigenvalue without its conjugate");
+        used[partner] = 1;
+        kept.push_back(static_cast<int>(lambda(j).imag() > 0 ? j : partner)), weight.push_back(2.0);
+    }
+    const Eigen::Index K_modes = static_cast<Eigen::Index>(kept.size());
+    cs.lambda.resize(K_modes);
+    cs.Vq.resize(n, K_modes), cs.Vv.resize(n, K_modes), cs.Vinv.resize(K_modes, N);
+    for (Eigen::Index k = 0; k < K_modes; ++k) {
+        const int j = kept[k];
+        cs.lambda(k) = lambda(j);
+        cs.Vq.col(k) = weight[k] * V.col(j).head(n);
+        cs.Vv.col(k) = weight[k] * V.col(j).tail(n);
+    }
+    cs.omega_max = cs.lambda.cwiseAbs().maxCoeff();
+    if (symmetric_damping_) {
+        // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
+        // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
+        // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V.
+        const Eigen::MatrixXcd Mc = sys_.M_ff.cast<cplx>(), Cc = sys_.C_ff.cast<cplx>();
+        for (Eigen::Index k = 0; k < K_modes; ++k) {
+            const Eigen::VectorXcd x = V.col(kept[k]).head(n), y = V.col(kept[k]).tail(n);
+            const Eigen::VectorXcd top = Cc * x + Mc * y, bottom = Mc * x;
+            const cplx d = x.cwiseProduct(top).sum() + y.cwiseProduct(bottom).sum();  // v^T L1 v, no conjugate
+            cs.Vinv.row(k).head(n) = top.transpose() / d;
+            cs.Vinv.row(k).tail(n) = bottom.transpose() / d;
+        }
+    } else {
+        const Eigen::MatrixXcd Vinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(V).inverse();
+        for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vinv.row(k) = Vinv.row(kept[k]);
+    }
+    // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones).
+    Eigen::RowVectorXd column_sums = Eigen::RowVectorXd::Zero(N);
+    for (Eigen::Index k = 0; k < K_modes; ++k) column_sums += weight[k] * cs.Vinv.row(k).cwiseAbs();
+    const double condition = V.cwiseAbs().colwise().sum().maxCoeff() * column_sums.maxCoeff();
+    if (!(condition < kMaxCondition))
+        throw NotDiagonalizable("exact integrator: the system matrix has no well-conditioned eigenbasis (condition " +
+                                std::to_string(condition) +
+                                "; a free body or a critically damped mode); use method 'bdf'");
+    // Forcing enters the velocity equations through M^-1: z' = ... + Vinv [0; M^-1 f].
+    const Eigen::MatrixXcd Vinv_v = cs.Vinv.rightCols(n);
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    cs.G.resize(K_modes, ns);
+    for (Eigen::Index s = 0; s < ns; ++s) {
+        Eigen::VectorXd f = signals_[s].force;
+        if (signals_[s].order == 0) f += contact_drive.col(signals_[s].drive);
+        cs.G.col(s) = Vinv_v * mass_.solve(f).cast<cplx>();
+    }
+    cs.g0 = Vinv_v * mass_.solve(constant_force).cast<cplx>();
+
+    // Reactions R = M_pf q'' + C_pf v + K_pf q + M_pp x'' + C_pp x' + K_pp x + sum_closed k g a_p,
+    // with q'' = M^-1 (f - K_A q - C v).
+    const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
+    const Eigen::MatrixXd Rq = Kq_reaction - Mpf * MinvK, Rv = sys_.C_fp.transpose() - Mpf * MinvC;
+    cs.Rz = Rq.cast<cplx>() * cs.Vq + Rv.cast<cplx>() * cs.Vv;
+    for (int d = 0; d < nd_; ++d) {
+        const Eigen::VectorXd& shape = drives_[d].shape;
+        Ru.col(3 * d) += sys_.K_pp * shape + Mpf * mass_.solve(Eigen::VectorXd(-(sys_.K_fp * shape) + contact_drive.col(d)));
+        Ru.col(3 * d + 1) += sys_.C_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.C_fp * shape));
+        Ru.col(3 * d + 2) += sys_.M_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.M_fp * shape));
+    }
+    cs.Ru = Ru;
+    cs.R0 = R0 + Mpf * mass_.solve(constant_force);
+    Eigen::MatrixXcd gaps(2 * nc_, K_modes);
+    for (int c = 0; c < nc_; ++c) {
+        const Eigen::RowVectorXcd a = contacts_[c].a_free.transpose().cast<cplx>();
+        gaps.row(2 * c) = a * cs.Vq;
+        gaps.row(2 * c + 1) = a * cs.Vv;
+    }
+    cs.gaps.resize(2 * nc_, 2 * K_modes);
+    for (Eigen::Index j = 0; j < K_modes; ++j)
+        cs.gaps.col(2 * j) = gaps.col(j).real(), cs.gaps.col(2 * j + 1) = -gaps.col(j).imag();
+    return cs;
+}
+
+StepWeights ModalSystem::weights(const ContactState& cs, double h) const {
+    const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
+    StepWeights w;
+    w.decay.resize(K), w.forcing.resize(K, kNodes * ns), w.constant.resize(K);
+    cplx phi[kNodes + 1];
+    for (Eigen::Index j = 0; j < K; ++j) {
+        phi_functions(cs.lambda(j) * h, kNodes, phi);
+        w.decay(j) = phi[0];
+        double factorial = 1.0;
+        for (int i = 0; i < kNodes; ++i) {
+            if (i > 0) factorial *= i;
+            const cplx omega = h * factorial * phi[i + 1];
+            for (Eigen::Index s = 0; s < ns; ++s) w.forcing(j, i * ns + s) = omega * cs.G(j, s);
+        }
+        w.constant(j) = h * phi[1] * cs.g0(j);
+    }
+    return w;
+}
+
+}  // namespace coilspring::detail

@@ -1,0 +1,77 @@
+#pragma once
+// The modal form of a piecewise-linear PartitionedSystem for the exact integrator: one
+// ContactState per set of closed contacts (its eigenbasis, modal forcing, reactions and gaps),
+// and the exact step propagators over a given step length. docs/chain.md, "Integration: exact".
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <complex>
+#include <map>
+#include <vector>
+
+#include "coilspring/dynamics/dynamics.hpp"
+
+namespace coilspring::detail {
+
+constexpr int kDegree = 5;               // interpolation degree of the drive signals per step
+constexpr int kNodes = kDegree + 1;
+
+// A drive signal that forces the free DOFs: order 0, 1, 2 = s_d, s_d', s_d''.
+struct Signal {
+    int drive = 0, order = 0;
+    double tolerance = 0.0;      // allowed interpolation error
+    Eigen::VectorXd force;       // on the free DOFs per unit signal, contacts excluded
+};
+
+// Exact propagation over one step length h for one contact set.
+struct StepWeights {
+    Eigen::VectorXcd decay;      // e^{lambda h}
+    Eigen::MatrixXcd forcing;    // kept x (kNodes x signals): h i! phi_{i+1}(lambda h) G_j,sig
+    Eigen::VectorXcd constant;   // h phi_1(lambda h) g0_j
+};
+
+// The modal form of the system for one set of closed contacts.
+struct ContactState {
+    Eigen::VectorXcd lambda;                 // kept modes (one of each conjugate pair)
+    Eigen::MatrixXcd Vq, Vv;                 // n x kept, weighted: q = Re(Vq z), v = Re(Vv z)
+    Eigen::MatrixXcd Vinv;                   // kept x 2n: z = Vinv [q; v]
+    Eigen::MatrixXcd G;                      // kept x signals
+    Eigen::VectorXcd g0;                     // kept: constant forcing
+    Eigen::MatrixXcd Rz;                     // m x kept: reactions from the modes
+    Eigen::MatrixXd Ru;                      // m x 3 drives: from s_d, s_d', s_d''
+    Eigen::VectorXd R0;                      // m: constant
+    // 2 contacts x 2 kept: gap (row 2c) and its rate (2c + 1) from the free DOFs, acting on z as
+    // interleaved (re, im) reals: Re(G z) = Re G Re z - Im G Im z.
+    Eigen::MatrixXd gaps;
+    double omega_max = 0.0;                  // largest |lambda| [rad/s]
+    std::map<int, StepWeights> grid_steps;   // by substeps per output interval
+};
+
+// What every contact state is built from: the system, its drives and contacts, and the drive
+// signals that force the free DOFs (with their interpolation tolerances for rtol).
+class ModalSystem {
+public:
+    ModalSystem(const PartitionedSystem& system, const std::vector<Drive>& drives,
+                const std::vector<GapContact>& contacts, double rtol);
+    // The modal form with the contacts in `active` closed. Throws NotDiagonalizable when the
+    // state matrix has no well-conditioned eigenbasis.
+    ContactState build(const std::vector<char>& active) const;
+    // Exact propagation of every kept mode over a step of length h.
+    StepWeights weights(const ContactState& cs, double h) const;
+    const std::vector<Signal>& signals() const { return signals_; }
+    const Eigen::MatrixXd& prescribed_gap_shapes() const { return ap_shape_; }  // contacts x drives
+
+private:
+    void make_signals(double rtol);
+
+    const PartitionedSystem& sys_;
+    const std::vector<Drive>& drives_;
+    const std::vector<GapContact>& contacts_;
+    const Eigen::Index n_, m_;
+    const int nd_, nc_;
+    Eigen::LLT<Eigen::MatrixXd> mass_;
+    bool symmetric_damping_ = false;         // C = C^T: V^-1 from L1-orthogonality (build())
+    Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
+    std::vector<Signal> signals_;
+};
+
+}  // namespace coilspring::detail

@@ -1,0 +1,159 @@
+#include "linalg/supernodal_solve.hpp"
+
+#include <cstddef>
+#include <cstring>
+#include <string>
+
+#include "coilspring/common/errors.hpp"
+
+// Compiled for AVX-512 and AVX2 as well as the baseline, chosen at load time (GCC/Clang
+// function multiversioning): the library itself is built for the baseline x86-64.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define COILSPRING_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+// The 8-wide row vectors are passed between inlined helpers only, never across an ABI boundary.
+#pragma GCC diagnostic ignored "-Wpsabi"
+#else
+#define COILSPRING_VECTOR_CLONES
+#endif
+
+namespace coilspring::supernodal {
+namespace {
+
+struct Supernodes {
+    const int* super;  // columns super[s] .. super[s+1]-1
+    const int* pi;     // rows of s: s_rows[pi[s] .. pi[s+1]), the first ncols are its own columns
+    const int* px;     // values of s: x[px[s] ..], nrows x ncols, column-major
+    const int* s_rows;
+    const double* x;
+    int count;
+};
+
+// The W values of a row as one vector (GCC/Clang vector extension: for W = 8 one AVX-512
+// register, two AVX2, four SSE2), loaded and stored unaligned.
+template <int W>
+struct RowOf {
+    typedef double type __attribute__((vector_size(W * sizeof(double))));
+};
+template <>
+struct RowOf<1> {
+    using type = double;
+};
+
+template <int W>
+inline typename RowOf<W>::type load(const double* p) {
+    typename RowOf<W>::type r;
+    std::memcpy(&r, p, sizeof r);
+    return r;
+}
+
+template <int W>
+inline void store(double* p, const typename RowOf<W>::type& r) {
+    std::memcpy(p, &r, sizeof r);
+}
+
+Supernodes supernodes_of(const cholmod_factor& L) {
+    return {static_cast<const int*>(L.super), static_cast<const int*>(L.pi), static_cast<const int*>(L.px),
+            static_cast<const int*>(L.s),     static_cast<const double*>(L.x), static_cast<int>(L.nsuper)};
+}
+
+// The kernels are inlined into the multiversioned entry points below, so that each clone
+// compiles them for its instruction set.
+template <int W>
+__attribute__((always_inline)) inline void forward_rows(const cholmod_factor& L, double* Y) {
+    using Row = typename RowOf<W>::type;
+    const Supernodes sn = supernodes_of(L);
+    for (int s = 0; s < sn.count; ++s) {
+        const int k1 = sn.super[s], nc = sn.super[s + 1] - k1, nr = sn.pi[s + 1] - sn.pi[s];
+        const double* Ls = sn.x + sn.px[s];  // L(i, j) = Ls[i + j nr]
+        const int* rows = sn.s_rows + sn.pi[s];
+        double* top = Y + static_cast<std::size_t>(k1) * W;  // the supernode's own rows
+        for (int j = 0; j < nc; ++j) {                       // diagonal block: forward substitution
+            const Row yj = load<W>(top + j * W) * (1.0 / Ls[j + j * nr]);
+            store<W>(top + j * W, yj);
+            for (int i = j + 1; i < nc; ++i) store<W>(top + i * W, load<W>(top + i * W) - Ls[i + j * nr] * yj);
+        }
+        // Rows below: y_rows -= L(rows, j) y_j, four columns j at a time: four contiguous
+        // streams of the factor, each gathered row read and written once per four columns.
+        int j = 0;
+        for (; j + 4 <= nc; j += 4) {
+            const Row t0 = load<W>(top + j * W), t1 = load<W>(top + (j + 1) * W);
+            const Row t2 = load<W>(top + (j + 2) * W), t3 = load<W>(top + (j + 3) * W);
+            const double* l = Ls + j * nr;
+            for (int i = nc; i < nr; ++i) {
+                double* yi = Y + static_cast<std::size_t>(rows[i]) * W;
+                store<W>(yi, load<W>(yi) - (l[i] * t0 + l[i + nr] * t1) - (l[i + 2 * nr] * t2 + l[i + 3 * nr] * t3));
+            }
+        }
+        for (; j < nc; ++j) {
+            const Row t = load<W>(top + j * W);
+            const double* l = Ls + j * nr;
+            for (int i = nc; i < nr; ++i) {
+                double* yi = Y + static_cast<std::size_t>(rows[i]) * W;
+                store<W>(yi, load<W>(yi) - l[i] * t);
+            }
+        }
+    }
+}
+
+template <int W>
+__attribute__((always_inline)) inline void backward_rows(const cholmod_factor& L, double* Y) {
+    using Row = typename RowOf<W>::type;
+    const Supernodes sn = supernodes_of(L);
+    for (int s = sn.count - 1; s >= 0; --s) {
+        const int k1 = sn.super[s], nc = sn.super[s + 1] - k1, nr = sn.pi[s + 1] - sn.pi[s];
+        const double* Ls = sn.x + sn.px[s];
+        const int* rows = sn.s_rows + sn.pi[s];
+        double* top = Y + static_cast<std::size_t>(k1) * W;
+        // Rows below: y_j -= L(rows, j)' y_rows, four columns at a time (each gathered row once).
+        int j = 0;
+        for (; j + 4 <= nc; j += 4) {
+            const double* l = Ls + j * nr;
+            Row acc[4] = {};
+            for (int i = nc; i < nr; ++i) {
+                const Row t = load<W>(Y + static_cast<std::size_t>(rows[i]) * W);
+                acc[0] += l[i] * t;
+                acc[1] += l[i + nr] * t;
+                acc[2] += l[i + 2 * nr] * t;
+                acc[3] += l[i + 3 * nr] * t;
+            }
+            for (int c = 0; c < 4; ++c) store<W>(top + (j + c) * W, load<W>(top + (j + c) * W) - acc[c]);
+        }
+        for (; j < nc; ++j) {
+            const double* l = Ls + j * nr;
+            Row acc[2] = {};
+            int i = nc;
+            for (; i + 2 <= nr; i += 2) {
+                acc[0] += l[i] * load<W>(Y + static_cast<std::size_t>(rows[i]) * W);
+                acc[1] += l[i + 1] * load<W>(Y + static_cast<std::size_t>(rows[i + 1]) * W);
+            }
+            if (i < nr) acc[0] += l[i] * load<W>(Y + static_cast<std::size_t>(rows[i]) * W);
+            store<W>(top + j * W, load<W>(top + j * W) - acc[0] - acc[1]);
+        }
+        for (int j = nc - 1; j >= 0; --j) {  // diagonal block: back substitution
+            Row yj = load<W>(top + j * W);
+            for (int i = j + 1; i < nc; ++i) yj -= Ls[i + j * nr] * load<W>(top + i * W);
+            store<W>(top + j * W, yj * (1.0 / Ls[j + j * nr]));
+        }
+    }
+}
+
+COILSPRING_VECTOR_CLONES void forward_8(const cholmod_factor& L, double* Y) { forward_rows<8>(L, Y); }
+COILSPRING_VECTOR_CLONES void forward_1(const cholmod_factor& L, double* Y) { forward_rows<1>(L, Y); }
+COILSPRING_VECTOR_CLONES void backward_8(const cholmod_factor& L, double* Y) { backward_rows<8>(L, Y); }
+COILSPRING_VECTOR_CLONES void backward_1(const cholmod_factor& L, double* Y) { backward_rows<1>(L, Y); }
+
+}  // namespace
+
+void forward(const cholmod_factor& L, double* Y, int width) {
+    if (width == kWidth) return forward_8(L, Y);
+    if (width == 1) return forward_1(L, Y);
+    throw InvalidParameter("width", "must be 1 or " + std::to_string(kWidth));
+}
+
+void backward(const cholmod_factor& L, double* Y, int width) {
+    if (width == kWidth) return backward_8(L, Y);
+    if (width == 1) return backward_1(L, Y);
+    throw InvalidParameter("width", "must be 1 or " + std::to_string(kWidth));
+}
+
+}  // namespace coilspring::supernodal

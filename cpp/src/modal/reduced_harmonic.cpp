@@ -1,0 +1,137 @@
+#include "coilspring/modal/reduced_harmonic.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/SparseLU>
+#include <cmath>
+#include <string>
+
+#include "coilspring/common/errors.hpp"
+
+namespace coilspring {
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+using cd = std::complex<double>;
+
+// Free coordinates (complement of `prescribed`) and the checks shared by both solvers.
+std::vector<int> free_coordinates(Eigen::Index n, const HarmonicDrive& d, double eta, const Eigen::VectorXd& f) {
+    if (!std::isfinite(eta) || eta < 0.0) throw InvalidParameter("loss_factor", "must be finite and >= 0");
+    for (Eigen::Index k = 0; k < f.size(); ++k)
+        if (!std::isfinite(f(k)) || f(k) < 0.0) throw InvalidParameter("frequencies", "must be finite and >= 0 Hz");
+    std::vector<char> held(n, 0);
+    for (int p : d.prescribed) {
+        if (p < 0 || p >= n) throw InvalidParameter("prescribed", "index " + std::to_string(p) + " outside [0, " + std::to_string(n) + ")");
+        if (held[p]++) throw InvalidParameter("prescribed", "index " + std::to_string(p) + " given twice");
+    }
+    if (d.drive < 0 || d.drive >= n || !held[d.drive]) throw InvalidParameter("drive", "must be one of the prescribed coordinates");
+    if (d.bottom < 0 || d.bottom >= n || !held[d.bottom]) throw InvalidParameter("bottom", "must be one of the prescribed coordinates");
+    std::vector<int> free;
+    for (int j = 0; j < n; ++j)
+        if (!held[j]) free.push_back(j);
+    if (free.empty()) throw InvalidParameter("prescribed", "leaves no free coordinates");
+    return free;
+}
+
+}  // namespace
+
+HarmonicSolution harmonic_reduced(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C,
+                                  double eta, const HarmonicDrive& d, const Eigen::VectorXd& f,
+                                  const ProgressCallback& progress) {
+    const Eigen::Index n = K.rows();
+    if (K.cols() != n || M.rows() != n || M.cols() != n || (C.size() != 0 && (C.rows() != n || C.cols() != n)))
+        throw InvalidParameter("M, K, C", "must be square and of the same size (C may be empty)");
+    const std::vector<int> fr = free_coordinates(n, d, eta, f);
+    const Eigen::Index nf = static_cast<Eigen::Index>(fr.size());
+    const Eigen::MatrixXd Cz = C.size() ? C : Eigen::MatrixXd::Zero(n, n);
+    // Blocks once: free-free and free-drive columns.
+    Eigen::MatrixXd Kff(nf, nf), Mff(nf, nf), Cff(nf, nf);
+    Eigen::VectorXd kfd(nf), mfd(nf), cfd(nf);
+    for (Eigen::Index a = 0; a < nf; ++a) {
+        for (Eigen::Index b = 0; b < nf; ++b) {
+            Kff(a, b) = K(fr[a], fr[b]);
+            Mff(a, b) = M(fr[a], fr[b]);
+            Cff(a, b) = Cz(fr[a], fr[b]);
+        }
+        kfd(a) = K(fr[a], d.drive);
+        mfd(a) = M(fr[a], d.drive);
+        cfd(a) = Cz(fr[a], d.drive);
+    }
+    HarmonicSolution out;
+    out.frequencies_hz = f;
+    out.point.resize(f.size());
+    out.transfer.resize(f.size());
+    out.states = Eigen::MatrixXcd::Zero(n, f.size());
+    const cd ks(1.0, eta);
+    for (Eigen::Index k = 0; k < f.size(); ++k) {
+        const double w = kTwoPi * f(k);
+        const Eigen::MatrixXcd D = ks * Kff.cast<cd>() + cd(0, w) * Cff.cast<cd>() - (w * w) * Mff.cast<cd>();
+        const Eigen::VectorXcd rhs = -(ks * kfd.cast<cd>() + cd(0, w) * cfd.cast<cd>() - (w * w) * mfd.cast<cd>());
+        Eigen::PartialPivLU<Eigen::MatrixXcd> lu(D);
+        const Eigen::VectorXcd sf = lu.solve(rhs);
+        if (!sf.allFinite()) throw SolverError("harmonic_reduced: singular dynamic stiffness at " + std::to_string(f(k)) + " Hz");
+        Eigen::VectorXcd s = Eigen::VectorXcd::Zero(n);
+        for (Eigen::Index a = 0; a < nf; ++a) s(fr[a]) = sf(a);
+        s(d.drive) = 1.0;
+        // Reactions at the two prescribed coordinates of interest: rows of D s.
+        auto reaction = [&](int row) -> cd {
+            return ks * (K.row(row).cast<cd>() * s).value() + cd(0, w) * (Cz.row(row).cast<cd>() * s).value() -
+                   (w * w) * (M.row(row).cast<cd>() * s).value();
+        };
+        out.point(k) = reaction(d.drive);
+        out.transfer(k) = -reaction(d.bottom);
+        out.states.col(k) = s;
+        if (k % 32 == 0) report_progress(progress, double(k) / f.size(), "harmonic");
+    }
+    report_progress(progress, 1.0, "harmonic");
+    return out;
+}
+
+HarmonicSolution harmonic_full(const SparseMatrix& M_in, const SparseMatrix& K_in, double eta, const HarmonicDrive& d,
+                               const Eigen::VectorXd& f, const ProgressCallback& progress) {
+    const Eigen::Index n = K_in.rows();
+    if (K_in.cols() != n || M_in.rows() != n || M_in.cols() != n)
+        throw InvalidParameter("M, K", "must be square and of the same size");
+    const std::vector<int> fr = free_coordinates(n, d, eta, f);
+    const int nf = static_cast<int>(fr.size());
+    const SparseMatrix K = K_in.selfadjointView<Eigen::Lower>(), M = M_in.selfadjointView<Eigen::Lower>();
+    std::vector<int> map(n, -1);
+    for (int a = 0; a < nf; ++a) map[fr[a]] = a;
+    using CSparse = Eigen::SparseMatrix<cd>;
+    HarmonicSolution out;
+    out.frequencies_hz = f;
+    out.point.resize(f.size());
+    out.transfer.resize(f.size());
+    out.states = Eigen::MatrixXcd::Zero(n, f.size());
+    const cd ks(1.0, eta);
+    for (Eigen::Index k = 0; k < f.size(); ++k) {
+        report_progress(progress, double(k) / f.size(), "full-order harmonic");
+        const double w = kTwoPi * f(k);
+        const CSparse D = ks * K.cast<cd>() - cd(w * w) * M.cast<cd>();
+        std::vector<Eigen::Triplet<cd>> t;
+        Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(nf);
+        for (int c = 0; c < D.outerSize(); ++c)
+            for (CSparse::InnerIterator it(D, c); it; ++it) {
+                const int r = map[it.row()];
+                if (r < 0) continue;
+                if (map[c] >= 0) t.emplace_back(r, map[c], it.value());
+                else if (c == d.drive) rhs(r) -= it.value();
+            }
+        CSparse Dff(nf, nf);
+        Dff.setFromTriplets(t.begin(), t.end());
+        Eigen::SparseLU<CSparse> lu;
+        lu.compute(Dff);
+        if (lu.info() != Eigen::Success) throw SolverError("harmonic_full: factorization failed at " + std::to_string(f(k)) + " Hz");
+        const Eigen::VectorXcd sf = lu.solve(rhs);
+        Eigen::VectorXcd s = Eigen::VectorXcd::Zero(n);
+        for (int a = 0; a < nf; ++a) s(fr[a]) = sf(a);
+        s(d.drive) = 1.0;
+        const Eigen::VectorXcd R = D * s;
+        out.point(k) = R(d.drive);
+        out.transfer(k) = -R(d.bottom);
+        out.states.col(k) = s;
+    }
+    report_progress(progress, 1.0, "full-order harmonic");
+    return out;
+}
+
+}  // namespace coilspring

@@ -1,0 +1,306 @@
+#include "coilspring/models/beam/beam_model.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/SparseLU>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+
+#include "coilspring/common/errors.hpp"
+#include "coilspring/linalg/sparse_eigen.hpp"
+
+namespace coilspring {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+using cd = std::complex<double>;
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+// Bending in one plane with the interdependent (Timoshenko) interpolation: deflection and
+// section rotation shape functions for (v1, r1, v2, r2), rotation positive as dv/dx.
+void bending_shapes(double xi, double L, double phi, Eigen::Vector4d& n, Eigen::Vector4d& g) {
+    const double c = 1.0 / (1.0 + phi);
+    n << c * (1 - 3 * xi * xi + 2 * xi * xi * xi + phi * (1 - xi)),
+        c * L * (xi - 2 * xi * xi + xi * xi * xi + 0.5 * phi * (xi - xi * xi)),
+        c * (3 * xi * xi - 2 * xi * xi * xi + phi * xi),
+        c * L * (-xi * xi + xi * xi * xi + 0.5 * phi * (xi * xi - xi));
+    g << c * 6 * (xi * xi - xi) / L, c * (1 - 4 * xi + 3 * xi * xi + phi * (1 - xi)), -c * 6 * (xi * xi - xi) / L,
+        c * (-2 * xi + 3 * xi * xi + phi * xi);
+}
+
+Eigen::Matrix4d bending_mass(const RodSection& s, double L) {
+    // Degree-6 integrands: 4-point Gauss-Legendre is exact.
+    const double x[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+    const double w[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+    const double phi = 12.0 * s.EI() / (s.GAs() * L * L);
+    Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+    for (int q = 0; q < 4; ++q) {
+        Eigen::Vector4d n, g;
+        bending_shapes(0.5 * (x[q] + 1.0), L, phi, n, g);
+        m += 0.5 * L * w[q] * (s.rho * s.area * n * n.transpose() + s.rho * s.inertia * g * g.transpose());
+    }
+    return m;
+}
+
+Eigen::Matrix4d bending_stiffness(const RodSection& s, double L) {
+    const double phi = 12.0 * s.EI() / (s.GAs() * L * L);
+    const double c = s.EI() / (L * L * L * (1.0 + phi));
+    Eigen::Matrix4d k;
+    k << 12, 6 * L, -12, 6 * L, 6 * L, (4 + phi) * L * L, -6 * L, (2 - phi) * L * L, -12, -6 * L, 12, -6 * L, 6 * L,
+        (2 - phi) * L * L, -6 * L, (4 + phi) * L * L;
+    return c * k;
+}
+
+// Place a plane's 4x4 bending block into the 12x12 element matrix. x-y plane: (v, rz) with
+// rz = dv/dx; x-z plane: (w, ry) with ry = -dw/dx, hence the sign flip of the rotations.
+void add_bending(Matrix12& e, const Eigen::Matrix4d& b) {
+    const int xy[4] = {1, 5, 7, 11}, xz[4] = {2, 4, 8, 10};
+    const double flip[4] = {1, -1, 1, -1};
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+            e(xy[i], xy[j]) += b(i, j);
+            e(xz[i], xz[j]) += flip[i] * flip[j] * b(i, j);
+        }
+}
+
+void add_two_node(Matrix12& e, int dof, double a, double b) {  // [a b; b a] on (dof, dof + 6)
+    e(dof, dof) += a;
+    e(dof + 6, dof + 6) += a;
+    e(dof, dof + 6) += b;
+    e(dof + 6, dof) += b;
+}
+}  // namespace
+
+Matrix12 timoshenko_element_stiffness(const RodSection& s, double L) {
+    require_positive("element length", L);
+    Matrix12 e = Matrix12::Zero();
+    add_two_node(e, 0, s.EA() / L, -s.EA() / L);
+    add_two_node(e, 3, s.GJ() / L, -s.GJ() / L);
+    add_bending(e, bending_stiffness(s, L));
+    return e;
+}
+
+Matrix12 timoshenko_element_mass(const RodSection& s, double L) {
+    require_positive("element length", L);
+    Matrix12 e = Matrix12::Zero();
+    const double ma = s.rho * s.area * L / 6.0, mt = s.rho * s.polar * L / 6.0;
+    add_two_node(e, 0, 2 * ma, ma);
+    add_two_node(e, 3, 2 * mt, mt);
+    add_bending(e, bending_mass(s, L));
+    return e;
+}
+
+BeamModel::BeamModel(const SpringSpec& spec, int elements_per_coil)
+    : spec_(spec), centerline_(spec), section_(RodSection::of(spec)), elements_per_coil_(elements_per_coil) {
+    if (elements_per_coil < 4 || elements_per_coil > 2000)
+        throw InvalidParameter("elements_per_coil", "must be in [4, 2000]");
+    // Nodes: each zone split into equal elements, zone boundaries shared.
+    std::vector<double> th{0.0};
+    for (const auto& z : centerline_.segments()) {
+        const int n = std::max(1, static_cast<int>(std::ceil(z.coils() * elements_per_coil - 1e-9)));
+        for (int k = 1; k <= n; ++k) th.push_back(z.theta_begin + (z.theta_end - z.theta_begin) * k / n);
+    }
+    const int nn = static_cast<int>(th.size());
+    theta_ = Eigen::Map<Eigen::VectorXd>(th.data(), nn);
+    positions_.resize(nn, 3);
+    for (int i = 0; i < nn; ++i) positions_.row(i) = centerline_.position(th[i]).transpose();
+
+    // Seats.
+    const bool closed = spec.ends == EndType::closed && centerline_.segments().size() == 3;
+    Eigen::Vector3d* master = master_;
+    node_master_.assign(nn, -1);
+    if (closed) {
+        master[0] = Eigen::Vector3d::Zero();
+        master[1] = Eigen::Vector3d(0.0, 0.0, spec.free_height);
+        const double tol = 1e-9 * centerline_.theta_max();
+        for (int i = 0; i < nn; ++i) {
+            if (th[i] <= centerline_.bottom_end_zone_end() + tol) node_master_[i] = 0;
+            if (th[i] >= centerline_.top_end_zone_begin() - tol) node_master_[i] = 1;
+        }
+    } else {
+        master[0] = positions_.row(0).transpose();
+        master[1] = positions_.row(nn - 1).transpose();
+        node_master_[0] = 0;
+        node_master_[nn - 1] = 1;
+    }
+    node_reduced_.assign(nn, -1);
+    int nfree = 0;
+    for (int i = 0; i < nn; ++i)
+        if (node_master_[i] < 0) node_reduced_[i] = 6 * nfree++;
+    const int nr = 6 * nfree + 12;
+
+    // Tie transformation u_full = T u_r.
+    Triplets tt;
+    for (int i = 0; i < nn; ++i) {
+        if (node_master_[i] < 0) {
+            for (int a = 0; a < 6; ++a) tt.emplace_back(6 * i + a, node_reduced_[i] + a, 1.0);
+        } else {
+            const int mb = 6 * nfree + 6 * node_master_[i];
+            const Eigen::Matrix<double, 6, 6> g = rigid_link(positions_.row(i).transpose() - master[node_master_[i]]);
+            for (int a = 0; a < 6; ++a)
+                for (int b = 0; b < 6; ++b)
+                    if (g(a, b) != 0.0) tt.emplace_back(6 * i + a, mb + b, g(a, b));
+        }
+    }
+    tie_.resize(6 * nn, nr);
+    tie_.setFromTriplets(tt.begin(), tt.end());
+
+    // Element assembly (global axes).
+    Triplets kt, mt;
+    for (int e = 0; e + 1 < nn; ++e) {
+        const Eigen::Vector3d xa = positions_.row(e).transpose(), xb = positions_.row(e + 1).transpose();
+        const double L = (xb - xa).norm();
+        const Eigen::Vector3d e1 = (xb - xa) / L;
+        Eigen::Vector3d n = centerline_.frame(0.5 * (th[e] + th[e + 1])).normal;
+        const Eigen::Vector3d e2 = (n - n.dot(e1) * e1).normalized();
+        Eigen::Matrix3d lam;  // rows: local axes in global components
+        lam.row(0) = e1.transpose();
+        lam.row(1) = e2.transpose();
+        lam.row(2) = e1.cross(e2).transpose();
+        Matrix12 r = Matrix12::Zero();
+        for (int b = 0; b < 4; ++b) r.block<3, 3>(3 * b, 3 * b) = lam;
+        const Matrix12 ke = r.transpose() * timoshenko_element_stiffness(section_, L) * r;
+        const Matrix12 me = r.transpose() * timoshenko_element_mass(section_, L) * r;
+        for (int a = 0; a < 12; ++a)
+            for (int b = 0; b < 12; ++b) {
+                const int ia = 6 * e + a, ib = 6 * e + b;
+                kt.emplace_back(ia, ib, ke(a, b));
+                mt.emplace_back(ia, ib, me(a, b));
+            }
+    }
+    k_full_.resize(6 * nn, 6 * nn);
+    m_full_.resize(6 * nn, 6 * nn);
+    k_full_.setFromTriplets(kt.begin(), kt.end());
+    m_full_.setFromTriplets(mt.begin(), mt.end());
+    k_ = SparseMatrix(tie_.transpose() * k_full_ * tie_);
+    m_ = SparseMatrix(tie_.transpose() * m_full_ * tie_);
+    k_.prune(0.0);
+    m_.prune(0.0);
+}
+
+Eigen::VectorXd BeamModel::node_masses() const {
+    Eigen::VectorXd m = Eigen::VectorXd::Zero(node_count());
+    for (int e = 0; e + 1 < node_count(); ++e) {
+        const double me = section_.mass_per_length() * (positions_.row(e + 1) - positions_.row(e)).norm();
+        m(e) += 0.5 * me;
+        m(e + 1) += 0.5 * me;
+    }
+    return m;
+}
+
+Eigen::Matrix<double, 12, 12> BeamModel::master_static_stiffness() const {
+    const int nf = free_dof_count();
+    const SparseMatrix kff = k_.topLeftCorner(nf, nf);
+    const Eigen::MatrixXd kfp = Eigen::MatrixXd(k_.block(0, nf, nf, 12));
+    const Eigen::MatrixXd kpp = Eigen::MatrixXd(k_.block(nf, nf, 12, 12));
+    const CholmodSolver solver(kff, CholmodSolver::Kind::llt);
+    const Eigen::MatrixXd x = solver.solve(kfp);
+    Eigen::Matrix<double, 12, 12> kc = kpp - kfp.transpose() * x;
+    return 0.5 * (kc + kc.transpose());
+}
+
+double BeamModel::static_stiffness() const { return master_static_stiffness()(8, 8); }
+
+Eigen::MatrixXd BeamModel::node_translations(const Eigen::VectorXd& reduced) const {
+    if (reduced.size() != reduced_dof_count() && reduced.size() != free_dof_count())
+        throw InvalidParameter("vector", "must have the reduced or the free DOF count");
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(reduced_dof_count());
+    r.head(reduced.size()) = reduced;
+    const Eigen::VectorXd u = tie_ * r;
+    Eigen::MatrixXd t(node_count(), 3);
+    for (int i = 0; i < node_count(); ++i) t.row(i) = u.segment<3>(6 * i).transpose();
+    return t;
+}
+
+BeamModes BeamModel::modes(int count, double max_frequency_hz, const ProgressCallback& progress) const {
+    if (count < 0) throw InvalidParameter("count", "must be >= 0");
+    if (!std::isfinite(max_frequency_hz) || max_frequency_hz < 0.0)
+        throw InvalidParameter("max_frequency", "must be finite and >= 0 Hz");
+    if (count == 0 && max_frequency_hz == 0.0) throw InvalidParameter("count", "give a mode count > 0 or a max_frequency > 0");
+    const int nf = free_dof_count();
+    if (count > nf / 2) throw InvalidParameter("count", "must be at most " + std::to_string(nf / 2) + " for this mesh");
+    const SparseMatrix kff = k_.topLeftCorner(nf, nf), mff = m_.topLeftCorner(nf, nf);
+    EigenRequest request;
+    request.count = count;
+    request.max_frequency_hz = max_frequency_hz;
+    const EigenSolution sol = solve_eigen(kff, mff, request, progress);
+    BeamModes out;
+    out.frequencies_hz = sol.frequencies_hz;
+    out.vectors = sol.vectors;
+    out.residuals = sol.residuals;
+    const Eigen::VectorXd masses = node_masses();
+    for (Eigen::Index j = 0; j < sol.vectors.cols(); ++j)
+        out.energies.push_back(classify_mode(positions_, theta_, node_translations(sol.vectors.col(j)), masses));
+    return out;
+}
+
+int BeamModel::count_below(double omega) const {
+    if (!std::isfinite(omega) || omega < 0.0) throw InvalidParameter("omega", "must be finite and >= 0 rad/s");
+    const int nf = free_dof_count();
+    const SparseMatrix a = SparseMatrix(k_.topLeftCorner(nf, nf)) - omega * omega * SparseMatrix(m_.topLeftCorner(nf, nf));
+    return CholmodSolver(a, CholmodSolver::Kind::ldlt).negative_pivots();
+}
+
+void BeamModel::harmonic(const Eigen::VectorXd& f, Eigen::VectorXcd& point, Eigen::VectorXcd& transfer, double eta,
+                         const ProgressCallback& progress) const {
+    for (Eigen::Index i = 0; i < f.size(); ++i)
+        if (!std::isfinite(f(i)) || f(i) < 0.0) throw InvalidParameter("frequencies", "must be finite values >= 0 Hz");
+    if (eta < 0.0) eta = spec_.damping.loss_factor;
+    if (eta >= 2.0) throw InvalidParameter("loss_factor", "must be in [0, 2)");
+    const int nf = free_dof_count();
+    using SpC = Eigen::SparseMatrix<cd>;
+    const SpC kff = SparseMatrix(k_.topLeftCorner(nf, nf)).cast<cd>() * cd(1.0, eta);
+    const SpC mff = SparseMatrix(m_.topLeftCorner(nf, nf)).cast<cd>();
+    // Coupling of the free DOFs to the top-master axial DOF, and the master block.
+    const Eigen::VectorXd kfz = Eigen::MatrixXd(k_.block(0, master_dof(8), nf, 1));
+    const Eigen::VectorXd mfz = Eigen::MatrixXd(m_.block(0, master_dof(8), nf, 1));
+    const Eigen::Vector2d kpz(k_.coeff(master_dof(8), master_dof(8)), k_.coeff(master_dof(2), master_dof(8)));
+    const Eigen::Vector2d mpz(m_.coeff(master_dof(8), master_dof(8)), m_.coeff(master_dof(2), master_dof(8)));
+    const Eigen::VectorXd kfb = Eigen::MatrixXd(k_.block(0, master_dof(2), nf, 1));
+    const Eigen::VectorXd mfb = Eigen::MatrixXd(m_.block(0, master_dof(2), nf, 1));
+    point.resize(f.size());
+    transfer.resize(f.size());
+    Eigen::SparseLU<SpC> lu;
+    lu.analyzePattern(kff + mff);
+    for (Eigen::Index i = 0; i < f.size(); ++i) {
+        if (i % 8 == 0) report_progress(progress, double(i) / f.size(), "beam harmonic");
+        const double w2 = std::pow(2.0 * kPi * f(i), 2);
+        const SpC d = kff - w2 * mff;
+        lu.factorize(d);
+        if (lu.info() != Eigen::Success) throw SolverError("beam harmonic: sparse LU failed at " + std::to_string(f(i)) + " Hz");
+        const Eigen::VectorXcd dfz = kfz.cast<cd>() * cd(1.0, eta) - w2 * mfz.cast<cd>();
+        const Eigen::VectorXcd dfb = kfb.cast<cd>() * cd(1.0, eta) - w2 * mfb.cast<cd>();
+        const Eigen::VectorXcd x = lu.solve(dfz);  // free response per unit top motion: -x
+        const cd dzz = kpz(0) * cd(1.0, eta) - w2 * mpz(0), dbz = kpz(1) * cd(1.0, eta) - w2 * mpz(1);
+        point(i) = dzz - dfz.cwiseProduct(x).sum();
+        transfer(i) = -(dbz - dfb.cwiseProduct(x).sum());
+    }
+    report_progress(progress, 1.0, "beam harmonic");
+}
+
+std::vector<BeamContact> BeamModel::contacts() const {
+    std::vector<BeamContact> out;
+    const int nn = node_count();
+    for (int a = 0; a < nn; ++a) {
+        const double target = theta_(a) + 2.0 * kPi;
+        if (target > theta_(nn - 1) + 1e-12) break;
+        const double* begin = theta_.data();
+        int b = static_cast<int>(std::lower_bound(begin, begin + nn, target) - begin);
+        if (b >= nn) b = nn - 1;
+        if (b > a + 1 && std::abs(theta_(b - 1) - target) < std::abs(theta_(b) - target)) --b;  // nearest node
+        if (node_master_[a] >= 0 && node_master_[a] == node_master_[b]) continue;  // rigid together
+        BeamContact c;
+        c.node_a = a;
+        c.node_b = b;
+        const Eigen::Vector3d dx = (positions_.row(b) - positions_.row(a)).transpose();
+        c.gap0 = dx.norm() - spec_.wire_diameter;
+        c.direction = dx.normalized();
+        Eigen::VectorXd grad_full = Eigen::VectorXd::Zero(6 * nn);
+        grad_full.segment<3>(6 * b) = c.direction;
+        grad_full.segment<3>(6 * a) = -c.direction;
+        c.gradient = tie_.transpose() * grad_full;
+        out.push_back(std::move(c));
+    }
+    return out;
+}
+
+}  // namespace coilspring

@@ -1,0 +1,330 @@
+#include "coilspring/models/solid/solid_mesh.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include "coilspring/spring/centerline.hpp"
+#include "coilspring/common/errors.hpp"
+#include "coilspring/models/solid/tet10.hpp"
+
+namespace coilspring {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+
+double signed_area(const Eigen::MatrixXd& p, const std::array<int, 3>& t) {
+    const Eigen::Vector2d a = p.row(t[0]), b = p.row(t[1]), c = p.row(t[2]);
+    return 0.5 * ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+}
+
+// Section coordinates of one node: its sweep parameter, (y1, y2), and whether it sits in a
+// vertex section (station index) or between two (-1).
+struct NodeParam {
+    int station;
+    double theta, y1, y2;
+};
+
+}  // namespace
+
+void SolidMeshOptions::validate() const {
+    if (element_size != 0.0) {
+        if (!(element_size > 0.0) || !std::isfinite(element_size))
+            throw InvalidParameter("element_size", "must be > 0 m (or 0 to use the divisions)");
+        return;
+    }
+    if (section_divisions < 6 || section_divisions % 6 != 0 || section_divisions > 600)
+        throw InvalidParameter("section_divisions", "must be a multiple of 6 in [6, 600], got " +
+                                                        std::to_string(section_divisions));
+    if (segments_per_coil < 3 || segments_per_coil > 2000)
+        throw InvalidParameter("segments_per_coil", "must be in [3, 2000], got " + std::to_string(segments_per_coil));
+    if (!(outer_ring_fraction >= 0.0 && outer_ring_fraction <= 0.5))
+        throw InvalidParameter("outer_ring_fraction", "must be in [0, 0.5]");
+    if (outer_ring_layers < 0 || outer_ring_layers > 20)
+        throw InvalidParameter("outer_ring_layers", "must be in [0, 20]");
+    if (outer_ring_layers > 0 && outer_ring_fraction == 0.0)
+        throw InvalidParameter("outer_ring_fraction", "must be > 0 when outer_ring_layers > 0");
+}
+
+std::string MeshStatistics::summary() const {
+    std::ostringstream s;
+    s << nodes << " nodes, " << elements << " TET10 elements, " << dofs << " DOFs, quality " << min_quality << ".."
+      << max_quality << ", min Jacobian ratio " << min_jacobian_ratio;
+    return s.str();
+}
+
+SectionMesh disk_section(double radius, const SolidMeshOptions& options) {
+    options.validate();
+    const int core_rings = options.section_divisions / 6;
+    const int outer = options.outer_ring_layers;
+    const double core_radius = radius * (outer > 0 ? 1.0 - options.outer_ring_fraction : 1.0);
+    // ring radii and node counts: ring 0 is the centre
+    std::vector<double> ring_r{0.0};
+    std::vector<int> ring_n{1};
+    for (int j = 1; j <= core_rings; ++j) ring_r.push_back(core_radius * j / core_rings), ring_n.push_back(6 * j);
+    for (int k = 1; k <= outer; ++k)
+        ring_r.push_back(core_radius + (radius - core_radius) * k / outer), ring_n.push_back(6 * core_rings);
+
+    SectionMesh s;
+    s.radius = radius;
+    std::vector<int> first(ring_r.size());
+    int count = 0;
+    for (size_t j = 0; j < ring_r.size(); ++j) first[j] = count, count += ring_n[j];
+    s.points.resize(count, 2);
+    for (size_t j = 0; j < ring_r.size(); ++j)
+        for (int k = 0; k < ring_n[j]; ++k) {
+            const double psi = kTwoPi * k / ring_n[j];
+            s.points.row(first[j] + k) << ring_r[j] * std::cos(psi), ring_r[j] * std::sin(psi);
+        }
+    s.points.row(count - ring_n.back()) << radius, 0.0;  // exact, psi = 0
+    auto node = [&](size_t ring, int k) { return first[ring] + (k % ring_n[ring]); };
+    // Hexagonal core: between ring j-1 and ring j, per sextant j outward and j-1 inward triangles.
+    for (int j = 1; j <= core_rings; ++j)
+        for (int sx = 0; sx < 6; ++sx)
+            for (int k = 0; k < j; ++k) {
+                const int o0 = node(j, sx * j + k), o1 = node(j, sx * j + k + 1);
+                const int i0 = j == 1 ? 0 : node(j - 1, sx * (j - 1) + k);
+                s.triangles.push_back({o0, o1, i0});
+                if (k + 1 < j) s.triangles.push_back({i0, o1, node(j - 1, sx * (j - 1) + k + 1)});
+            }
+    // Outer ring: quads between rings of equal count, split into two triangles.
+    for (int layer = 0; layer < outer; ++layer) {
+        const size_t r0 = core_rings + layer, r1 = r0 + 1;
+        for (int k = 0; k < ring_n[r0]; ++k) {
+            const int a = node(r0, k), b = node(r0, k + 1), c = node(r1, k + 1), d = node(r1, k);
+            s.triangles.push_back({a, b, c});
+            s.triangles.push_back({a, c, d});
+        }
+    }
+    for (auto& t : s.triangles)
+        if (signed_area(s.points, t) < 0) std::swap(t[1], t[2]);
+    return s;
+}
+
+SweptMesh sweep_section(const SectionMesh& section, const std::vector<double>& stations, const SweepPlacement& place) {
+    const int n2 = static_cast<int>(section.points.rows());
+    const int ns = static_cast<int>(stations.size());
+    if (ns < 2) throw InvalidParameter("stations", "need at least 2 sweep stations");
+    const double a = section.radius;
+    const double ring_tol = 1e-9 * a;
+
+    std::vector<NodeParam> params;
+    params.reserve(static_cast<size_t>(ns) * n2 * 8);
+    for (int s = 0; s < ns; ++s)
+        for (int v = 0; v < n2; ++v) params.push_back({s, stations[s], section.points(v, 0), section.points(v, 1)});
+
+    // Mid-edge nodes, created once per edge: edges on the wire surface are interpolated in
+    // polar coordinates (so that they stay on the circle), the others linearly.
+    std::unordered_map<long long, int> edge_node;
+    edge_node.reserve(static_cast<size_t>(ns) * n2 * 8);
+    const long long n_vertices = static_cast<long long>(ns) * n2;
+    auto mid_node = [&](int p, int q) {
+        const long long key = std::min(p, q) * n_vertices + std::max(p, q);
+        auto it = edge_node.find(key);
+        if (it != edge_node.end()) return it->second;
+        const NodeParam& A = params[p];
+        const NodeParam& B = params[q];
+        NodeParam m{-1, 0.5 * (A.theta + B.theta), 0.5 * (A.y1 + B.y1), 0.5 * (A.y2 + B.y2)};
+        if (A.station == B.station) m.station = A.station;  // in-section edge
+        const double ra = std::hypot(A.y1, A.y2), rb = std::hypot(B.y1, B.y2);
+        if (std::abs(ra - a) < ring_tol && std::abs(rb - a) < ring_tol) {
+            const double pa = std::atan2(A.y2, A.y1);
+            double dp = std::atan2(B.y2, B.y1) - pa;
+            if (dp > kPi) dp -= kTwoPi;
+            if (dp < -kPi) dp += kTwoPi;
+            m.y1 = ra * std::cos(pa + 0.5 * dp);
+            m.y2 = ra * std::sin(pa + 0.5 * dp);
+        }
+        const int id = static_cast<int>(params.size());
+        params.push_back(m);
+        edge_node.emplace(key, id);
+        return id;
+    };
+
+    auto vertex_position = [&](int id) {
+        const NodeParam& p = params[id];
+        return place(p.station, p.theta, p.y1, p.y2);
+    };
+
+    SweptMesh mesh;
+    std::vector<std::array<int, 10>> elements;
+    std::vector<int> layers;
+    elements.reserve(static_cast<size_t>(ns - 1) * section.triangles.size() * 3);
+    static const int edges[6][2] = {{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {2, 3}};
+    for (int s = 0; s + 1 < ns; ++s) {
+        for (auto tri : section.triangles) {
+            // Rotate (keeping orientation) so that the smallest vertex index comes first.
+            while (tri[0] != std::min({tri[0], tri[1], tri[2]})) std::rotate(tri.begin(), tri.begin() + 1, tri.end());
+            const int lo = s * n2, hi = (s + 1) * n2;
+            const int V1 = lo + tri[0], V2 = lo + tri[1], V3 = lo + tri[2];
+            const int V4 = hi + tri[0], V5 = hi + tri[1], V6 = hi + tri[2];
+            std::array<std::array<int, 4>, 3> tets;
+            if (tri[1] < tri[2]) tets = {{{V1, V2, V3, V6}, {V1, V2, V6, V5}, {V1, V5, V6, V4}}};
+            else tets = {{{V1, V2, V3, V5}, {V1, V5, V3, V6}, {V1, V5, V6, V4}}};
+            for (auto& t : tets) {
+                const Eigen::Vector3d x0 = vertex_position(t[0]), x1 = vertex_position(t[1]),
+                                      x2 = vertex_position(t[2]), x3 = vertex_position(t[3]);
+                if ((x1 - x0).dot((x2 - x0).cross(x3 - x0)) < 0) std::swap(t[1], t[2]);
+                std::array<int, 10> e;
+                for (int k = 0; k < 4; ++k) e[k] = t[k];
+                for (int k = 0; k < 6; ++k) e[4 + k] = mid_node(t[edges[k][0]], t[edges[k][1]]);
+                elements.push_back(e);
+                layers.push_back(s);
+            }
+        }
+    }
+
+    const int n = static_cast<int>(params.size());
+    mesh.nodes.resize(n, 3);
+    mesh.theta.resize(n);
+    mesh.rho.resize(n);
+    mesh.psi.resize(n);
+    for (int i = 0; i < n; ++i) {
+        const NodeParam& p = params[i];
+        mesh.nodes.row(i) = place(p.station, p.theta, p.y1, p.y2).transpose();
+        mesh.theta(i) = p.theta;
+        mesh.rho(i) = std::hypot(p.y1, p.y2);
+        mesh.psi(i) = std::atan2(p.y2, p.y1);
+        if (std::abs(mesh.rho(i) - a) < ring_tol) mesh.surface.push_back(i);
+    }
+    mesh.elements.resize(static_cast<Eigen::Index>(elements.size()), 10);
+    for (size_t e = 0; e < elements.size(); ++e)
+        for (int k = 0; k < 10; ++k) mesh.elements(e, k) = elements[e][k];
+    mesh.element_layer = Eigen::Map<Eigen::VectorXi>(layers.data(), static_cast<Eigen::Index>(layers.size()));
+    mesh.stations = stations;
+    mesh.radius = a;
+    mesh.placement = place;
+    return mesh;
+}
+
+int SweptMesh::nearest_surface_node(double th, double angle) const {
+    if (!std::isfinite(th) || th < stations.front() - 1e-12 || th > stations.back() + 1e-12)
+        throw InvalidParameter("theta", "must be in [" + std::to_string(stations.front()) + ", " +
+                                            std::to_string(stations.back()) + "]");
+    if (!std::isfinite(angle)) throw InvalidParameter("angle", "must be finite");
+    const Eigen::Vector3d target = placement(-1, th, radius * std::cos(angle), radius * std::sin(angle));
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int i : surface) {
+        const double d = (nodes.row(i).transpose() - target).squaredNorm();
+        if (d < best_d) best_d = d, best = i;
+    }
+    return best;
+}
+
+MeshStatistics check_mesh(const Tet10Mesh& mesh) {
+    MeshStatistics st;
+    st.nodes = mesh.node_count();
+    st.elements = mesh.element_count();
+    st.dofs = 3 * st.nodes;
+    st.min_quality = std::numeric_limits<double>::infinity();
+    st.max_quality = 0.0;
+    st.min_jacobian_ratio = std::numeric_limits<double>::infinity();
+    std::vector<Eigen::Vector3d> points;
+    for (const auto& q : tet_rule_degree2()) points.push_back(q.xi);
+    for (const auto& q : tet_rule_degree4()) points.push_back(q.xi);
+    for (int k = 0; k < 10; ++k) points.push_back(tet10_node_coordinates().col(k));
+    for (int e = 0; e < st.elements; ++e) {
+        Tet10Nodes X;
+        for (int k = 0; k < 10; ++k) X.col(k) = mesh.nodes.row(mesh.elements(e, k)).transpose();
+        double jmin = std::numeric_limits<double>::infinity(), jmax = -jmin;
+        for (const auto& xi : points) {
+            const double j = tet10_jacobian(X, xi);
+            jmin = std::min(jmin, j), jmax = std::max(jmax, j);
+        }
+        if (!(jmin > 0.0))
+            throw SolverError("mesh: element " + std::to_string(e) + " has a non-positive Jacobian (" +
+                              std::to_string(jmin) + ")");
+        st.min_jacobian_ratio = std::min(st.min_jacobian_ratio, jmin / jmax);
+        const double q = tet_quality(X);
+        st.min_quality = std::min(st.min_quality, q), st.max_quality = std::max(st.max_quality, q);
+    }
+    return st;
+}
+
+SolidMesh build_solid_mesh(const SpringSpec& spec, const SolidMeshOptions& options_in) {
+    spec.validate();
+    options_in.validate();
+    const Centerline line(spec);
+    const double a = 0.5 * spec.wire_diameter, R = line.radius();
+    SolidMeshOptions options = options_in;
+    if (options.element_size > 0.0) {
+        const double h = options.element_size;
+        options.section_divisions = std::max(6, 6 * static_cast<int>(std::ceil(kPi * spec.wire_diameter / (6 * h))));
+        options.segments_per_coil = std::max(3, static_cast<int>(std::ceil(kTwoPi * R / h)));
+        options.element_size = 0.0;
+        options.validate();
+    }
+
+    // Stations: uniform within each constant-pitch zone, with a station at every zone boundary.
+    std::vector<double> stations{0.0};
+    std::vector<int> kink_station;  // stations where the pitch changes (mitre sections)
+    const auto& segs = line.segments();
+    for (size_t z = 0; z < segs.size(); ++z) {
+        const int n = std::max(1, static_cast<int>(std::lround(segs[z].coils() * options.segments_per_coil)));
+        for (int k = 1; k <= n; ++k)
+            stations.push_back(segs[z].theta_begin + (segs[z].theta_end - segs[z].theta_begin) * k / n);
+        if (z + 1 < segs.size()) kink_station.push_back(static_cast<int>(stations.size()) - 1);
+    }
+    // Mitre frames at the zone boundaries: binormal bisecting the two zones' binormals, scaled by
+    // 1/cos(half the kink angle) so that both tubes' circular sections meet on the mitre plane.
+    struct Mitre {
+        Eigen::Vector3d binormal;
+        double scale;
+    };
+    std::unordered_map<int, Mitre> mitres;
+    for (size_t k = 0; k < kink_station.size(); ++k) {
+        const double th = stations[kink_station[k]];
+        const Frame before = line.frame(th - 1e-9 * (segs[k].theta_end - segs[k].theta_begin));
+        const Frame after = line.frame(th + 1e-9 * (segs[k + 1].theta_end - segs[k + 1].theta_begin));
+        const Eigen::Vector3d Bsum = before.binormal + after.binormal;
+        const double cos_half = std::sqrt(0.5 * (1.0 + before.tangent.dot(after.tangent)));
+        mitres[kink_station[k]] = {Bsum.normalized(), 1.0 / cos_half};
+    }
+    SweepPlacement place = [line, mitres](int station, double th, double y1, double y2) -> Eigen::Vector3d {
+        const auto it = station >= 0 ? mitres.find(station) : mitres.end();
+        const Eigen::Vector3d C = line.position(th);
+        const Eigen::Vector3d N(-std::cos(th), -std::sin(th), 0.0);
+        if (it != mitres.end()) return C + y1 * N + y2 * it->second.scale * it->second.binormal;
+        const Frame f = line.frame(th);
+        return C + y1 * f.normal + y2 * f.binormal;
+    };
+
+    const SectionMesh section = disk_section(a, options);
+    SolidMesh mesh;
+    static_cast<SweptMesh&>(mesh) = sweep_section(section, stations, place);
+
+    // Seats by the canonical rule on the nearest centerline parameter.
+    const double tol = 1e-9;
+    const double bottom_end = line.bottom_end_zone_end(), top_begin = line.top_end_zone_begin();
+    for (int i = 0; i < mesh.node_count(); ++i) {
+        // Nodes well inside a zone have nearest_theta = their section's theta; skip the search there.
+        const double th = mesh.theta(i);
+        if (th > bottom_end + 0.5 && th < top_begin - 0.5) continue;
+        const double t = line.nearest_theta(mesh.nodes.row(i).transpose());
+        if (t <= bottom_end + tol) mesh.bottom_seat.push_back(i);
+        if (t >= top_begin - tol) mesh.top_seat.push_back(i);
+    }
+    mesh.bottom_master = Eigen::Vector3d(0, 0, 0);
+    mesh.top_master = Eigen::Vector3d(0, 0, spec.free_height);
+    mesh.statistics = check_mesh(mesh);
+    return mesh;
+}
+
+SweptMesh straight_bar_mesh(double radius, double length, int layers, const SolidMeshOptions& options) {
+    require_positive("radius", radius);
+    require_positive("length", length);
+    if (layers < 1) throw InvalidParameter("layers", "must be >= 1");
+    std::vector<double> stations;
+    for (int k = 0; k <= layers; ++k) stations.push_back(length * k / layers);
+    // theta is z here; N = -x (so psi = 0 faces -x), B = y... keep a right-handed (N, B, t = z).
+    SweepPlacement place = [](int, double z, double y1, double y2) -> Eigen::Vector3d {
+        return {-y1, -y2, z};
+    };
+    return sweep_section(disk_section(radius, options), stations, place);
+}
+
+}  // namespace coilspring

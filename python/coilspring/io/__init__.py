@@ -1,0 +1,1 @@
+"""Files for and from other tools (CalculiX decks and results)."""
