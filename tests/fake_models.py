@@ -84,7 +84,7 @@ def fake_entry(label):
     return ModelEntry(
         label=label, settings={"coarse": {}, "default": {}, "fine": {}},
         build=lambda spec, settings, progress, cache: AxialWaveModel(spec, progress=progress),
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress: m.static_stiffness(),
         modes=lambda m, count, progress: m.modes(count=count, progress=progress),
         harmonic=lambda m, f, progress: m.harmonic(f, progress=progress),
         simulate=lambda m, excitation, sample_rate, progress: m.simulate(excitation, sample_rate, progress),

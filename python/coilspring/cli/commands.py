@@ -138,7 +138,7 @@ def stiffness(args) -> int:
     statics = {}
     for name, model in built:
         with step(f"{name} static", enabled=not args.quiet):
-            statics[name] = float(_verb(name, "static_stiffness")(model))
+            statics[name] = float(_verb(name, "static_stiffness")(model, None))
     ref = registry.reference_model(list(statics))
     for name, k in statics.items():
         print(f"  {name:<10} {k * 1e-3:10.2f} N/mm  {(k - statics[ref]) / statics[ref]:+.2%} vs {ref}")
@@ -314,7 +314,7 @@ def compare(args) -> int:
             h = _verb(name, "harmonic")(model, model_f, bar)
         h.point_names = getattr(model, "point_names", None)  # for the stress comparison
         k_model = h.transfer if args.force == "transfer" else h.point
-        static = float(_verb(name, "static_stiffness")(model))
+        static = float(_verb(name, "static_stiffness")(model, None))
         comparisons.append((compare_stiffness(f_meas, k_meas, k_static, name, static, h.frequencies, k_model), h))
     print(f"\n  {'model':<10} {'static N/mm':>12} {'error':>8} {'peak Hz':>9} {'error':>8} {'peak N/mm':>11} {'error':>8} {'rms |K| err':>11}")
     pct = lambda v: "    -" if v is None else f"{v:+8.2%}"

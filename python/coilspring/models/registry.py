@@ -35,7 +35,7 @@ class ModelEntry:
     settings: Dict[str, dict]
     #: (spec, settings, progress, cache) -> model; ``cache`` holds models already built for this spec.
     build: Callable
-    static_stiffness: Callable  # (model) -> float [N/m]
+    static_stiffness: Callable  # (model, progress) -> float [N/m]
     modes: Callable  # (model, count, progress) -> Modes (at least ``count`` where the model has them)
     harmonic: Optional[Callable]  # (model, frequencies, progress) -> HarmonicResponse
     simulate: Optional[Callable] = None  # (model, excitation, sample_rate, progress) -> SimulationResult
@@ -55,7 +55,7 @@ MODELS: Dict[str, ModelEntry] = {
         label="linear spring",
         settings={"coarse": {}, "default": {}, "fine": {}},
         build=lambda spec, settings, progress, cache: LinearSpring(spec, **settings),
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress: m.static_stiffness(),
         modes=lambda m, count, progress: m.modes(),
         harmonic=lambda m, f, progress: m.harmonic(f),
         simulate=lambda m, excitation, sample_rate, progress: m.simulate(excitation, sample_rate=sample_rate),
@@ -64,7 +64,7 @@ MODELS: Dict[str, ModelEntry] = {
         label="mass-spring chain",
         settings={"coarse": dict(n_masses=12), "default": dict(n_masses=40), "fine": dict(n_masses=120)},
         build=lambda spec, settings, progress, cache: ChainModel(spec, **settings),
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress: m.static_stiffness(),
         modes=lambda m, count, progress: m.modes(count=count),
         harmonic=lambda m, f, progress: m.harmonic(f, progress=progress),
         simulate=lambda m, excitation, sample_rate, progress: m.simulate(
@@ -75,7 +75,7 @@ MODELS: Dict[str, ModelEntry] = {
         settings={"coarse": dict(elements_per_coil=12), "default": dict(elements_per_coil=40),
                   "fine": dict(elements_per_coil=80)},
         build=lambda spec, settings, progress, cache: BeamModel(spec, **settings),
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress: m.static_stiffness(),
         modes=lambda m, count, progress: m.modes(count=count, progress=progress),
         harmonic=lambda m, f, progress: m.harmonic(f, progress=progress),
         simulate=lambda m, excitation, sample_rate, progress: m.simulate(
@@ -85,7 +85,7 @@ MODELS: Dict[str, ModelEntry] = {
         label="wave method",
         settings={"coarse": {}, "default": {}, "fine": {}},
         build=lambda spec, settings, progress, cache: WaveModel(spec, **settings),
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress: m.static_stiffness(),
         modes=lambda m, count, progress: m.modes(count=count, progress=progress),
         harmonic=lambda m, f, progress: m.harmonic(f, progress=progress),
         missing={"simulate": "the wave model is frequency-domain only (use the beam model for time histories)",
@@ -97,7 +97,7 @@ MODELS: Dict[str, ModelEntry] = {
         settings={"coarse": dict(mesh=dict(section_divisions=6, segments_per_coil=16)),
                   "default": dict(mesh="medium"), "fine": dict(mesh="fine")},
         build=lambda spec, settings, progress, cache: SolidModel(spec, progress=progress, **settings),
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress: m.static_stiffness(),
         modes=lambda m, count, progress: m.modes(n=count, progress=progress),
         harmonic=None,
         export_vtu=lambda m, path, fields, progress: m.export_vtu(path, fields=fields),
@@ -107,7 +107,7 @@ MODELS: Dict[str, ModelEntry] = {
         label="flexible (Craig-Bampton)",
         settings={"coarse": dict(fmax=1000.0), "default": dict(fmax=1000.0), "fine": dict(fmax=1000.0)},
         build=_build_flexible,
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress: m.static_stiffness(),
         modes=lambda m, count, progress: m.modes(),  # every constrained mode below fmax
         harmonic=lambda m, f, progress: m.harmonic(f, progress=progress),
         simulate=lambda m, excitation, sample_rate, progress: m.simulate(
