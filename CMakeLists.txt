@@ -12,8 +12,16 @@ endif()
 option(COILSPRING_BUILD_TESTS "Build the C++ unit tests (ctest)" ON)
 option(COILSPRING_BUILD_PYTHON "Build the pybind11 module coilspring._core" OFF)
 if(SKBUILD)
+  # The Python module's build tree is also the one ctest runs in (scripts/setup.sh turns the
+  # tests on there, scripts/test.sh builds and runs them): the library is compiled once.
   set(COILSPRING_BUILD_PYTHON ON)
-  set(COILSPRING_BUILD_TESTS OFF)
+endif()
+
+# x86-64 with or without AVX-512: the solve kernels pick AVX-512, AVX2 or the portable variant at
+# run time (cpp/src/linalg/supernodal_solve.hpp). Elsewhere only the portable variant is compiled.
+if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  message(WARNING "coilspring is tested on x86-64 only; building for ${CMAKE_SYSTEM_PROCESSOR} "
+                  "with the portable solve kernels (untested)")
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -59,27 +67,25 @@ if(COILSPRING_BUILD_PYTHON)
   # (the numerics are in the static library, built without -flto), and it costs link time.
   pybind11_add_module(_core MODULE NO_EXTRAS ${COILSPRING_BINDINGS})
   target_link_libraries(_core PRIVATE coilspring)
-  if(SKBUILD)
-    install(TARGETS _core LIBRARY DESTINATION coilspring)
-  endif()
+  # Component "python": the only one a wheel installs (pyproject.toml, install.components).
+  install(TARGETS _core LIBRARY DESTINATION coilspring COMPONENT python)
 endif()
 
-# Installable C++ library with a CMake package config: find_package(coilspring).
-if(NOT SKBUILD)
-  install(TARGETS coilspring EXPORT coilspringTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY cpp/include/coilspring DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(FILES cmake/FindCHOLMOD.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring)
-  install(EXPORT coilspringTargets NAMESPACE coilspring::
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring)
-  include(CMakePackageConfigHelpers)
-  configure_package_config_file(cmake/coilspringConfig.cmake.in
-    ${CMAKE_CURRENT_BINARY_DIR}/coilspringConfig.cmake
-    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring)
-  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/coilspringConfigVersion.cmake
-    COMPATIBILITY SameMinorVersion)
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/coilspringConfig.cmake
-    ${CMAKE_CURRENT_BINARY_DIR}/coilspringConfigVersion.cmake
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring)
-endif()
+# Installable C++ library with a CMake package config: find_package(coilspring). Component
+# "development", so that it can be installed from any build tree, the Python module's too.
+install(TARGETS coilspring EXPORT coilspringTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY cpp/include/coilspring DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)
+install(FILES cmake/FindCHOLMOD.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring COMPONENT development)
+install(EXPORT coilspringTargets NAMESPACE coilspring::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring COMPONENT development)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/coilspringConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/coilspringConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/coilspringConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/coilspringConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/coilspringConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring COMPONENT development)

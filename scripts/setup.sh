@@ -34,7 +34,10 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$digest" ] || ! $PY -c "import c
   echo "setup: building coilspring (C++ core and Python module)"
   $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24" \
       "matplotlib>=3.6" "tomli-w>=1.0" "pytest>=7" "scipy>=1.10" "meshio>=5.3"
-  $PY -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps -e .
+  # build/python (pyproject.toml) holds the module and, configured here, the C++ tests that
+  # scripts/test.sh builds and runs: one build of the library serves both.
+  $PY -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
+      -C cmake.define.COILSPRING_BUILD_TESTS=ON -e .
   echo "$digest" > "$stamp"
 fi
 echo "setup: ready (.venv/bin/coilspring)"

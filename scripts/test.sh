@@ -1,11 +1,23 @@
 #!/usr/bin/env bash
-# Runs the whole test suite: C++ unit tests (ctest) and Python tests (pytest).
-# Expects scripts/setup.sh to have run (the README's test command runs both).
-set -euo pipefail
+# Runs the whole test suite: C++ unit tests (ctest) and Python tests (pytest), both always;
+# exits non-zero if either failed. Expects scripts/setup.sh to have run (the README's test
+# command runs both): the C++ tests are built in the Python module's build tree, so the library
+# is compiled once.
+set -uo pipefail
 cd "$(dirname "$0")/.."
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-2}
-CMAKE=/usr/bin/cmake
-$CMAKE -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DCOILSPRING_BUILD_TESTS=ON >/dev/null
-$CMAKE --build build/cpp
-(cd build/cpp && ctest --output-on-failure)
-.venv/bin/python -m pytest -q "$@"
+BUILD=build/python
+echo "test: solve kernels ${COILSPRING_KERNELS:-auto} (COILSPRING_KERNELS=portable forces the portable ones)"
+ctest_rc=0
+if /usr/bin/cmake --build "$BUILD" --target coilspring_tests; then
+  ctest --test-dir "$BUILD" --output-on-failure || ctest_rc=$?
+else
+  ctest_rc=$?
+  echo "test: the C++ tests did not build; running pytest anyway" >&2
+fi
+pytest_rc=0
+.venv/bin/python -m pytest -q "$@" || pytest_rc=$?
+if ((ctest_rc || pytest_rc)); then
+  echo "test: FAILED (ctest exit $ctest_rc, pytest exit $pytest_rc)" >&2
+  exit 1
+fi

@@ -9,6 +9,7 @@ import pytest
 import coilspring
 from coilspring import InvalidParameterError, _core, presets
 from coilspring.models.flexible import FlexibleModel, StressPoint
+from tolerances import frequency_agreement
 
 
 COARSE = dict(section_divisions=6, segments_per_coil=10, outer_ring_layers=0)
@@ -123,7 +124,7 @@ def test_points_and_options(flex):
     f = FlexibleModel(solid, fmax=0.0, mode_count=3, points=[(2.3, np.pi, "mid_outer"), StressPoint(1.2, 0.0)],
                       spec=spec)
     assert len(f.frequencies) == 3 and f.point_names == ["mid_outer", "1.2coils_0deg"]
-    np.testing.assert_allclose(f.frequencies, flex.frequencies[:3], rtol=1e-8)
+    np.testing.assert_allclose(f.frequencies, flex.frequencies[:3], rtol=frequency_agreement())
     assert f.point_nodes[1] == flex.point_nodes[0] != f.point_nodes[0]
     # Static stress does not depend on the modes kept (constraint modes carry it exactly).
     np.testing.assert_allclose(f.stress(f.static_state(-0.01))["components"][1],

@@ -5,6 +5,7 @@ import scipy.linalg
 import scipy.sparse as sp
 
 from coilspring import InvalidParameterError, SolverError, _core
+from tolerances import frequency_tolerance
 
 
 def chain(n, k, m):
@@ -29,7 +30,7 @@ def test_reduced_static_stiffness_and_frequencies_match_scipy():
     w2 = scipy.linalg.eigh(Kd[np.ix_(i, i)], M.toarray()[np.ix_(i, i)], eigvals_only=True)
     f_full = np.sqrt(w2) / (2 * np.pi)
     below = f_full[f_full < 1500.0]
-    np.testing.assert_allclose(r.frequencies_hz, below, rtol=1e-8)
+    np.testing.assert_allclose(r.frequencies_hz, below, rtol=frequency_tolerance())  # dense eigh: exact to rounding
     assert r.basis.shape == (n, 2 + len(below))
     np.testing.assert_allclose(r.basis.T @ (M @ r.basis), r.mass, rtol=0, atol=1e-12 * n * m)
 

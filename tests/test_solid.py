@@ -5,6 +5,7 @@ import pytest
 import coilspring as cs
 from coilspring.io import calculix
 from coilspring.models.solid import MeshOptions, SolidModel
+from tolerances import eigenvalue_tolerance
 
 COARSE = MeshOptions(section_divisions=6, segments_per_coil=16)  # ~19k DOFs, fast
 
@@ -121,7 +122,7 @@ def test_solve_eigen_binding_on_scipy_matrices():
     r = cs._core.solve_eigen(K, M, count=3)
     k = np.arange(1, 4)
     exact = (4 / h**2) * np.sin(k * np.pi * h / 2) ** 2
-    assert np.allclose(r["eigenvalues"], exact, rtol=1e-10)
+    np.testing.assert_allclose(r["eigenvalues"], exact, rtol=eigenvalue_tolerance())
 
 
 @pytest.mark.skipif(calculix.ccx_executable() is None, reason="CalculiX (ccx) not installed")

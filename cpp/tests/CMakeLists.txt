@@ -2,13 +2,27 @@
 # cpp/src's first level) joins one executable.
 find_package(Catch2 REQUIRED)
 file(GLOB_RECURSE COILSPRING_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-add_executable(coilspring_tests ${COILSPRING_TEST_SOURCES})
+# In the Python module's build tree the tests are built on request only (scripts/test.sh), so
+# that `pip install` does not compile them.
+if(SKBUILD)
+  set(COILSPRING_TESTS_EXCLUDE EXCLUDE_FROM_ALL)
+endif()
+add_executable(coilspring_tests ${COILSPRING_TESTS_EXCLUDE} ${COILSPRING_TEST_SOURCES})
 # Tests include test helpers as "<folder>/<file>.hpp" and, where they test internals, the
 # library's private headers the same way.
 target_include_directories(coilspring_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(coilspring_tests PRIVATE coilspring Catch2::Catch2)
 include(Catch)
 catch_discover_tests(coilspring_tests)
+
+# The solver tests once more with the portable solve kernels forced (COILSPRING_KERNELS,
+# cpp/src/linalg/supernodal_solve.hpp), so that both kernel paths run on every machine.
+add_test(NAME solver_tests_with_portable_kernels
+  COMMAND coilspring_tests "[sparse],[block-lanczos],[solid],[flexible],[craig-bampton],[modal-stress]")
+set_tests_properties(solver_tests_with_portable_kernels PROPERTIES ENVIRONMENT COILSPRING_KERNELS=portable)
+
+add_test(NAME solver_tests_print_no_cholmod_warnings
+  COMMAND ${CMAKE_COMMAND} -DTEST_EXE=$<TARGET_FILE:coilspring_tests> -P ${CMAKE_CURRENT_SOURCE_DIR}/quiet_solvers_test.cmake)
 
 # The installed library must be usable by another CMake project (examples/cpp_consumer).
 add_test(NAME cpp_consumer_builds_against_install

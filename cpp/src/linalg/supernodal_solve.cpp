@@ -1,19 +1,21 @@
 #include "linalg/supernodal_solve.hpp"
 
+#include <atomic>
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
 #include "coilspring/common/errors.hpp"
 
-// Compiled for AVX-512 and AVX2 as well as the baseline, chosen at load time (GCC/Clang
-// function multiversioning): the library itself is built for the baseline x86-64.
+// Compiled for AVX-512 and AVX2 as well as the baseline x86-64 the library is built for; the
+// variant is chosen once at run time from the CPU (and COILSPRING_KERNELS, see the header).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define COILSPRING_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define COILSPRING_HAVE_VECTOR_VARIANTS 1
 // The 8-wide row vectors are passed between inlined helpers only, never across an ABI boundary.
 #pragma GCC diagnostic ignored "-Wpsabi"
 #else
-#define COILSPRING_VECTOR_CLONES
+#define COILSPRING_HAVE_VECTOR_VARIANTS 0
 #endif
 
 namespace coilspring::supernodal {
@@ -56,8 +58,7 @@ Supernodes supernodes_of(const cholmod_factor& L) {
             static_cast<const int*>(L.s),     static_cast<const double*>(L.x), static_cast<int>(L.nsuper)};
 }
 
-// The kernels are inlined into the multiversioned entry points below, so that each clone
-// compiles them for its instruction set.
+// The kernels are inlined into the per-instruction-set entry points at the end.
 template <int W>
 __attribute__((always_inline)) inline void forward_rows(const cholmod_factor& L, double* Y) {
     using Row = typename RowOf<W>::type;
@@ -137,22 +138,92 @@ __attribute__((always_inline)) inline void backward_rows(const cholmod_factor& L
     }
 }
 
-COILSPRING_VECTOR_CLONES void forward_8(const cholmod_factor& L, double* Y) { forward_rows<8>(L, Y); }
-COILSPRING_VECTOR_CLONES void forward_1(const cholmod_factor& L, double* Y) { forward_rows<1>(L, Y); }
-COILSPRING_VECTOR_CLONES void backward_8(const cholmod_factor& L, double* Y) { backward_rows<8>(L, Y); }
-COILSPRING_VECTOR_CLONES void backward_1(const cholmod_factor& L, double* Y) { backward_rows<1>(L, Y); }
+// One entry point per kernel, width and instruction set; the kernels above are inlined into
+// each, so that each is compiled for its own instruction set.
+using Kernel = void (*)(const cholmod_factor&, double*);
+struct KernelSet {
+    Kernel forward_8, forward_1, backward_8, backward_1;
+};
+
+// The variadic part is the function attribute (none for the portable set).
+#define COILSPRING_KERNEL_SET(suffix, ...)                                                               \
+    __VA_ARGS__ void forward_8_##suffix(const cholmod_factor& L, double* Y) { forward_rows<8>(L, Y); }   \
+    __VA_ARGS__ void forward_1_##suffix(const cholmod_factor& L, double* Y) { forward_rows<1>(L, Y); }   \
+    __VA_ARGS__ void backward_8_##suffix(const cholmod_factor& L, double* Y) { backward_rows<8>(L, Y); } \
+    __VA_ARGS__ void backward_1_##suffix(const cholmod_factor& L, double* Y) { backward_rows<1>(L, Y); } \
+    constexpr KernelSet kernels_##suffix{forward_8_##suffix, forward_1_##suffix, backward_8_##suffix, backward_1_##suffix};
+
+COILSPRING_KERNEL_SET(portable)
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+COILSPRING_KERNEL_SET(avx2, __attribute__((target("avx2"))))
+COILSPRING_KERNEL_SET(avx512, __attribute__((target("avx512f"))))
+#endif
+
+bool cpu_has(KernelIsa isa) {
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+    __builtin_cpu_init();
+    if (isa == KernelIsa::avx512) return __builtin_cpu_supports("avx512f");
+    if (isa == KernelIsa::avx2) return __builtin_cpu_supports("avx2");
+#endif
+    return isa == KernelIsa::portable;
+}
+
+// The best the CPU has, or what COILSPRING_KERNELS asks for (never more than the CPU has).
+KernelIsa initial_isa() {
+    KernelIsa best = cpu_has(KernelIsa::avx512) ? KernelIsa::avx512
+                     : cpu_has(KernelIsa::avx2) ? KernelIsa::avx2
+                                                : KernelIsa::portable;
+    const char* asked = std::getenv("COILSPRING_KERNELS");
+    if (asked == nullptr || *asked == '\0' || std::strcmp(asked, "auto") == 0) return best;
+    for (KernelIsa isa : {KernelIsa::portable, KernelIsa::avx2, KernelIsa::avx512})
+        if (std::strcmp(asked, kernel_isa_name(isa)) == 0) return cpu_has(isa) ? isa : best;
+    throw InvalidParameter("COILSPRING_KERNELS", std::string("must be auto, portable, avx2 or avx512, got '") + asked + "'");
+}
+
+std::atomic<KernelIsa>& selected_isa() {
+    static std::atomic<KernelIsa> isa{initial_isa()};
+    return isa;
+}
+
+const KernelSet& kernels() {
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+    switch (selected_isa().load(std::memory_order_relaxed)) {
+        case KernelIsa::avx512: return kernels_avx512;
+        case KernelIsa::avx2: return kernels_avx2;
+        case KernelIsa::portable: break;
+    }
+#endif
+    return kernels_portable;
+}
 
 }  // namespace
 
+const char* kernel_isa_name(KernelIsa isa) {
+    switch (isa) {
+        case KernelIsa::avx512: return "avx512";
+        case KernelIsa::avx2: return "avx2";
+        case KernelIsa::portable: break;
+    }
+    return "portable";
+}
+
+KernelIsa kernel_isa() { return selected_isa().load(); }
+
+bool select_kernel_isa(KernelIsa isa) {
+    if (!cpu_has(isa)) return false;
+    selected_isa().store(isa);
+    return true;
+}
+
 void forward(const cholmod_factor& L, double* Y, int width) {
-    if (width == kWidth) return forward_8(L, Y);
-    if (width == 1) return forward_1(L, Y);
+    if (width == kWidth) return kernels().forward_8(L, Y);
+    if (width == 1) return kernels().forward_1(L, Y);
     throw InvalidParameter("width", "must be 1 or " + std::to_string(kWidth));
 }
 
 void backward(const cholmod_factor& L, double* Y, int width) {
-    if (width == kWidth) return backward_8(L, Y);
-    if (width == 1) return backward_1(L, Y);
+    if (width == kWidth) return kernels().backward_8(L, Y);
+    if (width == 1) return kernels().backward_1(L, Y);
     throw InvalidParameter("width", "must be 1 or " + std::to_string(kWidth));
 }
 

@@ -16,6 +16,17 @@ namespace coilspring::supernodal {
 
 constexpr int kWidth = 8;
 
+// The instruction set the kernels run with. The best one the CPU has is chosen at first use;
+// the environment variable COILSPRING_KERNELS = portable | avx2 | avx512 | auto asks for
+// another (one the CPU lacks falls back to the best it has). The variants round differently
+// (FMA-free, but other summation widths), so results agree to the solvers' tolerances, not bit
+// for bit; tests run both.
+enum class KernelIsa { portable, avx2, avx512 };
+const char* kernel_isa_name(KernelIsa isa);
+KernelIsa kernel_isa();
+// Switches the kernels for later solves (tests); false, and no change, when the CPU lacks it.
+bool select_kernel_isa(KernelIsa isa);
+
 // Y <- L^-1 Y, Y: L.n rows x width, row-major; width kWidth or 1 (InvalidParameter otherwise).
 void forward(const cholmod_factor& L, double* Y, int width);
 // Y <- L^-T Y.

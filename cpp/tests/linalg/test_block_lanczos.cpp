@@ -14,6 +14,7 @@
 #include "coilspring/common/errors.hpp"
 #include "coilspring/linalg/sparse_eigen.hpp"
 #include "coilspring/linalg/symmetric_product.hpp"
+#include "tolerances.hpp"
 
 using namespace coilspring;
 
@@ -129,7 +130,7 @@ TEST_CASE("block Lanczos: first modes of a random sparse pair equal the dense so
         INFO("block size " << block);
         const EigenSolution s = solve_eigen(p.K, p.M, block_request(15, block));
         REQUIRE(s.eigenvalues.size() == 15);
-        for (int k = 0; k < 15; ++k) CHECK(s.eigenvalues(k) == Approx(exact(k)).epsilon(1e-10));
+        for (int k = 0; k < 15; ++k) CHECK(s.eigenvalues(k) == Approx(exact(k)).epsilon(test::eigenvalue_tolerance()));
         CHECK(m_orthonormality_error(s.vectors, p.M) < 1e-10);
         CHECK(s.residuals.maxCoeff() < 1e-8);
         CHECK(s.method.find("block Lanczos") != std::string::npos);
@@ -146,7 +147,7 @@ TEST_CASE("block Lanczos agrees with the Spectra path (values and subspaces)", "
     r.method = EigenRequest::Method::spectra_lanczos;
     const EigenSolution s = solve_eigen(p.K, p.M, r);
     CHECK(s.method == "Lanczos (Spectra)");
-    for (int k = 0; k < 20; ++k) CHECK(b.eigenvalues(k) == Approx(s.eigenvalues(k)).epsilon(1e-10));
+    for (int k = 0; k < 20; ++k) CHECK(b.eigenvalues(k) == Approx(s.eigenvalues(k)).epsilon(test::eigenvalue_agreement()));
     // Same modes: |x_b^T M x_s| = 1 for each (simple eigenvalues here).
     const Eigen::MatrixXd C = b.vectors.transpose() * (p.M * s.vectors);
     for (int k = 0; k < 20; ++k) CHECK(std::abs(C(k, k)) == Approx(1.0).epsilon(1e-8));
@@ -176,14 +177,14 @@ TEST_CASE("block Lanczos: repeated eigenvalues, multiplicity up to the block siz
         CHECK(res.replaced_directions > 0);
         std::vector<double> got(res.eigenvalues.data(), res.eigenvalues.data() + 6);
         std::sort(got.begin(), got.end());
-        for (int k = 0; k < 6; ++k) CHECK(got[k] == Approx(single(k / 3)).epsilon(1e-10));
+        for (int k = 0; k < 6; ++k) CHECK(got[k] == Approx(single(k / 3)).epsilon(test::eigenvalue_tolerance()));
         CHECK(m_orthonormality_error(res.vectors, M) < 1e-10);
     }
     for (int block : {4, 8}) {
         INFO("block size " << block);
         const EigenSolution s = solve_eigen(K, M, block_request(12, block));
         REQUIRE(s.eigenvalues.size() == 12);
-        for (int k = 0; k < 12; ++k) CHECK(s.eigenvalues(k) == Approx(single(k / 3)).epsilon(1e-10));
+        for (int k = 0; k < 12; ++k) CHECK(s.eigenvalues(k) == Approx(single(k / 3)).epsilon(test::eigenvalue_tolerance()));
         CHECK(m_orthonormality_error(s.vectors, M) < 1e-10);
     }
 }
@@ -203,12 +204,12 @@ TEST_CASE("block Lanczos replaces the directions of an exhausted Krylov space by
     REQUIRE(res.converged);
     CHECK(res.replaced_directions > 0);
     REQUIRE(res.eigenvalues.size() == 10);
-    for (int k = 0; k < 10; ++k) CHECK(res.eigenvalues(k) == Approx(1.0).epsilon(1e-12));
+    for (int k = 0; k < 10; ++k) CHECK(res.eigenvalues(k) == Approx(1.0).epsilon(test::eigenvalue_tolerance()));
     CHECK(m_orthonormality_error(res.vectors, M) < 1e-12);
     // Through solve_eigen as well.
     const EigenSolution s = solve_eigen(K, M, block_request(10, 4));
     REQUIRE(s.eigenvalues.size() == 10);
-    for (int k = 0; k < 10; ++k) CHECK(s.eigenvalues(k) == Approx(1.0).epsilon(1e-12));
+    for (int k = 0; k < 10; ++k) CHECK(s.eigenvalues(k) == Approx(1.0).epsilon(test::eigenvalue_tolerance()));
 }
 
 TEST_CASE("block Lanczos: every mode below a maximum frequency, alone and with a count", "[block-lanczos]") {
@@ -219,7 +220,7 @@ TEST_CASE("block Lanczos: every mode below a maximum frequency, alone and with a
     r.max_frequency_hz = fmax;
     const EigenSolution s = solve_eigen(p.K, p.M, r);
     REQUIRE(s.eigenvalues.size() == 27);
-    for (int k = 0; k < 27; ++k) CHECK(s.eigenvalues(k) == Approx(exact(k)).epsilon(1e-10));
+    for (int k = 0; k < 27; ++k) CHECK(s.eigenvalues(k) == Approx(exact(k)).epsilon(test::eigenvalue_tolerance()));
     r.count = 5;
     CHECK(solve_eigen(p.K, p.M, r).eigenvalues.size() == 5);
     r.count = 40;
@@ -238,7 +239,7 @@ TEST_CASE("block Lanczos: a shift inside the spectrum (LDL^T) gives the modes ne
     std::vector<double> expect(all.begin(), all.begin() + 6);
     std::sort(expect.begin(), expect.end());
     REQUIRE(s.eigenvalues.size() == 6);
-    for (int k = 0; k < 6; ++k) CHECK(s.eigenvalues(k) == Approx(expect[k]).epsilon(1e-10));
+    for (int k = 0; k < 6; ++k) CHECK(s.eigenvalues(k) == Approx(expect[k]).epsilon(test::eigenvalue_tolerance()));
     CHECK(m_orthonormality_error(s.vectors, p.M) < 1e-10);
     CHECK(s.shift == Approx(sigma).epsilon(1e-12));
 }
@@ -252,7 +253,7 @@ TEST_CASE("solve_eigen reuses a factorization made by the caller", "[block-lancz
     const EigenSolution own = solve_eigen(p.K, p.M, r);
     CHECK(reused.factorizations == 0);
     CHECK(own.factorizations == 1);
-    for (int k = 0; k < 8; ++k) CHECK(reused.eigenvalues(k) == Approx(own.eigenvalues(k)).epsilon(1e-12));
+    for (int k = 0; k < 8; ++k) CHECK(reused.eigenvalues(k) == Approx(own.eigenvalues(k)).epsilon(test::eigenvalue_agreement()));
     // A factor of another matrix is caught by the residual check, not returned as an answer.
     const Pair other = random_pair(100, 23);
     const CholmodSolver wrong(other.K);

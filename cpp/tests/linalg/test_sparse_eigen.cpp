@@ -8,6 +8,7 @@
 #include "coilspring/linalg/cholmod_solver.hpp"
 #include "coilspring/common/errors.hpp"
 #include "coilspring/linalg/sparse_eigen.hpp"
+#include "tolerances.hpp"
 
 using namespace coilspring;
 
@@ -176,8 +177,8 @@ TEST_CASE("solve_eigen: first modes of a consistent-mass bar match the discrete 
     r.count = 10;
     const EigenSolution s = solve_eigen(b.K, b.M, r);
     REQUIRE(s.frequencies_hz.size() == 10);
-    for (int k = 1; k <= 10; ++k) CHECK(s.eigenvalues(k - 1) == Approx(bar_lambda(b, k)).epsilon(1e-10));
-    for (int k = 1; k <= 10; ++k) CHECK(s.frequencies_hz(k - 1) == Approx(hz(bar_lambda(b, k))).epsilon(1e-10));
+    for (int k = 1; k <= 10; ++k) CHECK(s.eigenvalues(k - 1) == Approx(bar_lambda(b, k)).epsilon(test::eigenvalue_tolerance()));
+    for (int k = 1; k <= 10; ++k) CHECK(s.frequencies_hz(k - 1) == Approx(hz(bar_lambda(b, k))).epsilon(test::frequency_tolerance()));
     CHECK(max_m_orthonormality_error(s.vectors, b.M) < 1e-10);
     CHECK(s.residuals.maxCoeff() < 1e-9);
     CHECK(s.shift == 0.0);
@@ -191,7 +192,7 @@ TEST_CASE("solve_eigen: repeated eigenvalues (2D Laplacian) come out complete an
     EigenRequest r;
     r.count = 12;
     const EigenSolution s = solve_eigen(A, I, r);
-    for (int k = 0; k < 12; ++k) CHECK(s.eigenvalues(k) == Approx(exact[k]).epsilon(1e-9));
+    for (int k = 0; k < 12; ++k) CHECK(s.eigenvalues(k) == Approx(exact[k]).epsilon(test::eigenvalue_tolerance()));
     CHECK(max_m_orthonormality_error(s.vectors, I) < 1e-10);
 }
 
@@ -203,7 +204,7 @@ TEST_CASE("solve_eigen: every mode below a maximum frequency", "[sparse]") {
     r.max_frequency_hz = fmax;
     const EigenSolution s = solve_eigen(b.K, b.M, r);
     REQUIRE(s.frequencies_hz.size() == 25);
-    CHECK(s.eigenvalues(24) == Approx(bar_lambda(b, 25)).epsilon(1e-10));
+    CHECK(s.eigenvalues(24) == Approx(bar_lambda(b, 25)).epsilon(test::eigenvalue_tolerance()));
     // Both given: the smaller set.
     r.count = 5;
     CHECK(solve_eigen(b.K, b.M, r).frequencies_hz.size() == 5);
@@ -224,7 +225,7 @@ TEST_CASE("solve_eigen: a shift inside the spectrum returns the modes nearest to
     std::sort(all.begin(), all.end(), [&](double x, double y) { return std::abs(x - sigma) < std::abs(y - sigma); });
     std::vector<double> expect(all.begin(), all.begin() + 4);
     std::sort(expect.begin(), expect.end());
-    for (int k = 0; k < 4; ++k) CHECK(s.eigenvalues(k) == Approx(expect[k]).epsilon(1e-9));
+    for (int k = 0; k < 4; ++k) CHECK(s.eigenvalues(k) == Approx(expect[k]).epsilon(test::eigenvalue_tolerance()));
     CHECK(max_m_orthonormality_error(s.vectors, b.M) < 1e-9);
 }
 
@@ -249,8 +250,8 @@ TEST_CASE("solve_eigen: a free body (singular K) gets an automatic negative shif
     CHECK(s.shift < 0.0);
     CHECK(std::abs(s.eigenvalues(0)) < 1e-8);
     const Bar ref = fixed_fixed_bar(n_el);
-    CHECK(s.eigenvalues(1) == Approx(bar_lambda(ref, 1)).epsilon(1e-9));
-    CHECK(s.eigenvalues(2) == Approx(bar_lambda(ref, 2)).epsilon(1e-9));
+    CHECK(s.eigenvalues(1) == Approx(bar_lambda(ref, 1)).epsilon(test::eigenvalue_tolerance()));
+    CHECK(s.eigenvalues(2) == Approx(bar_lambda(ref, 2)).epsilon(test::eigenvalue_tolerance()));
 }
 
 TEST_CASE("solve_eigen rejects bad requests", "[sparse]") {

@@ -13,9 +13,11 @@
 #endif
 
 #include "linalg/blas_products.hpp"
+#include "linalg/supernodal_solve.hpp"
 #include "coilspring/linalg/cholmod_solver.hpp"
 #include "coilspring/common/errors.hpp"
 #include "coilspring/linalg/sparse_eigen.hpp"
+#include "tolerances.hpp"
 
 using namespace coilspring;
 
@@ -94,6 +96,8 @@ TEST_CASE("Two-domain LL^T solves as the whole factorization does, for both orde
     for (int j = 0; j < 11; ++j)
         X_true.col(j) = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0).array().sin() * (j + 1) + j;
     const Eigen::MatrixXd B = A * X_true;
+    const std::vector<double> spectrum = strip_eigenvalues(400, 5);
+    const double tol = test::direct_solve_tolerance(spectrum.back() / spectrum.front());
     const int blas_threads = start_with_two_openblas_threads();
     for (Ordering ordering : {Ordering::amd, Ordering::metis})
         for (const SparseMatrix* stored : {&A, &lower}) {
@@ -103,10 +107,10 @@ TEST_CASE("Two-domain LL^T solves as the whole factorization does, for both orde
             CHECK(whole.domains() == 1);
             CHECK(split.ordering() == ordering);
             const Eigen::MatrixXd X = split.solve(B);
-            CHECK((X - X_true).norm() < 1e-10 * X_true.norm());
-            CHECK((X - whole.solve(B)).norm() < 1e-11 * X_true.norm());
+            CHECK((X - X_true).norm() < tol * X_true.norm());
+            CHECK((X - whole.solve(B)).norm() < 2 * tol * X_true.norm());  // both within tol of X_true
             const Eigen::VectorXd x = split.solve(Eigen::VectorXd(B.col(3)));
-            CHECK((x - X_true.col(3)).norm() < 1e-10 * X_true.col(3).norm());
+            CHECK((x - X_true.col(3)).norm() < tol * X_true.col(3).norm());
             // Same fill as the whole factor, to within the orderings' difference.
             CHECK(split.factor_nonzeros() > 0.5 * whole.factor_nonzeros());
             CHECK(split.factor_nonzeros() < 2.0 * whole.factor_nonzeros());
@@ -125,7 +129,7 @@ TEST_CASE("Two-domain LL^T: shift-invert Lanczos finds the closed-form eigenvalu
     const EigenSolution s = solve_eigen(A, I, split, 0.0, r);
     const std::vector<double> expect = strip_eigenvalues(nx, ny);
     REQUIRE(s.eigenvalues.size() == 12);
-    for (int k = 0; k < 12; ++k) CHECK(s.eigenvalues(k) == Approx(expect[k]).epsilon(1e-9));
+    for (int k = 0; k < 12; ++k) CHECK(s.eigenvalues(k) == Approx(expect[k]).epsilon(test::eigenvalue_tolerance()));
     CHECK(s.residuals.maxCoeff() < 1e-8);
     CHECK_THAT(s.method, Catch::Contains("two-domain"));
 }
@@ -222,4 +226,41 @@ TEST_CASE("BLAS products split their rows over two threads when BLAS is single-t
         CHECK_THROWS_AS(blas::at_b(A, S), InvalidParameter);
     }
     CHECK(openblas_threads() == before);
+}
+
+TEST_CASE("Two-domain LL^T: every solve-kernel instruction set the CPU has agrees with the portable one", "[sparse][two-domain]") {
+    // COILSPRING_KERNELS picks the kernels for a whole run (ctest runs the solver tests with the
+    // portable ones forced as well); here all of them run in one process, on the same factor.
+    using supernodal::KernelIsa;
+    const int nx = 400, ny = 5;
+    const SparseMatrix A = strip(nx, ny);
+    const std::vector<double> spectrum = strip_eigenvalues(nx, ny);
+    const double tol = test::direct_solve_tolerance(spectrum.back() / spectrum.front());
+    Eigen::MatrixXd X_true(A.rows(), 9);  // a block of 8 and a single vector
+    for (int j = 0; j < 9; ++j) X_true.col(j) = Eigen::VectorXd::LinSpaced(A.rows(), -2.0, 2.0).array().cos() * (j + 1);
+    const Eigen::MatrixXd B = A * X_true;
+    const CholmodSolver split(A, Kind::llt, Ordering::automatic, Domains::two);
+    REQUIRE(split.domains() == 2);
+    const SparseMatrix I = identity(A.rows());
+    EigenRequest r;
+    r.count = 8;
+    const KernelIsa initial = supernodal::kernel_isa();
+    REQUIRE(supernodal::select_kernel_isa(KernelIsa::portable));
+    const Eigen::MatrixXd X_portable = split.solve(B);
+    const EigenSolution e_portable = solve_eigen(A, I, split, 0.0, r);
+    int variants = 0;
+    for (KernelIsa isa : {KernelIsa::avx2, KernelIsa::avx512}) {
+        if (!supernodal::select_kernel_isa(isa)) continue;  // the CPU lacks it
+        ++variants;
+        INFO("kernels " << supernodal::kernel_isa_name(isa));
+        const Eigen::MatrixXd X = split.solve(B);
+        CHECK((X - X_true).norm() < tol * X_true.norm());
+        CHECK((X - X_portable).norm() < 2 * tol * X_true.norm());
+        const EigenSolution e = solve_eigen(A, I, split, 0.0, r);
+        REQUIRE(e.eigenvalues.size() == 8);
+        for (int k = 0; k < 8; ++k) CHECK(e.eigenvalues(k) == Approx(e_portable.eigenvalues(k)).epsilon(test::eigenvalue_agreement()));
+    }
+    supernodal::select_kernel_isa(initial);
+    CHECK((X_portable - X_true).norm() < tol * X_true.norm());
+    WARN("vector kernel variants compared with the portable ones on this CPU: " << variants);
 }

@@ -9,6 +9,7 @@
 #include "coilspring/modal/craig_bampton.hpp"
 #include "coilspring/common/errors.hpp"
 #include "modal/spring_mass_chain.hpp"
+#include "tolerances.hpp"
 
 using namespace coilspring;
 
@@ -55,7 +56,7 @@ TEST_CASE("CB of a chain: exact static condensation and fixed-interface frequenc
     CHECK(r.stiffness(0, 0) == Approx(ke).epsilon(1e-12));
     CHECK(r.stiffness(0, 1) == Approx(-ke).epsilon(1e-12));
     CHECK(r.stiffness(1, 1) == Approx(ke).epsilon(1e-12));
-    for (int j = 0; j < 10; ++j) CHECK(r.frequencies_hz(j) == Approx(fixed_fixed_hz(n, k, m, j + 1)).epsilon(1e-10));
+    for (int j = 0; j < 10; ++j) CHECK(r.frequencies_hz(j) == Approx(fixed_fixed_hz(n, k, m, j + 1)).epsilon(test::frequency_tolerance()));
     // Constraint modes of a chain are linear interpolations between the ends.
     for (int i = 0; i < n; ++i) {
         CHECK(r.basis(i, 0) == Approx(1.0 - double(i) / (n - 1)).margin(1e-12));

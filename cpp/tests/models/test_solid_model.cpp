@@ -10,6 +10,7 @@
 #include "coilspring/spring/classical.hpp"
 #include "coilspring/common/errors.hpp"
 #include "coilspring/models/solid/solid_model.hpp"
+#include "tolerances.hpp"
 
 using namespace coilspring;
 
@@ -203,7 +204,7 @@ TEST_CASE("Solid model: K_ff's two-domain LL^T, cut at a cross-section of the wi
     const EigenSolution reference = solve_eigen(model.free_stiffness(), model.free_mass(), whole, 0.0, r);
     REQUIRE(split.eigen.frequencies_hz.size() == 8);
     for (int k = 0; k < 8; ++k)
-        CHECK(split.eigen.frequencies_hz(k) == Approx(reference.frequencies_hz(k)).epsilon(1e-10));
+        CHECK(split.eigen.frequencies_hz(k) == Approx(reference.frequencies_hz(k)).epsilon(test::frequency_agreement(r.tolerance)));
 }
 
 TEST_CASE("Solid model: first 8 frequencies decrease monotonically under refinement", "[solid]") {
