@@ -167,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     _mesh(p)
     _quiet(p)
     p.set_defaults(func=commands.compare)
+    from coilspring.cli import ride as ride_commands  # coilspring ride, coilspring fatigue (issue 17)
+    ride_commands.add_parsers(sub, SPEC_HELP)
     return parser
 
 

@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 from typing import Optional
 
 import numpy as np
-from scipy import integrate, special
+from scipy import special
 
 from coilspring.errors import InvalidParameterError
 from coilspring.fatigue.material import SNCurve
@@ -144,10 +144,17 @@ def spectral_damage(f, psd, duration: float, sn: SNCurve, *, method: str = "dirl
     lower = sn.fatigue_limit / g
     upper = max(lower, 0.0) + 60.0 * sigma
     k, C = sn.slope, sn.basquin_constant()
-    integrand = lambda s: pdf(s) * (g * s) ** k / C
+    if lower >= upper:
+        return DamageResult(method, 0.0, float(duration), None if speed is None else speed * duration,
+                            rate * duration, float(static_stress))
+    # Gauss-Legendre (32 nodes) on 40 sub-intervals refined towards the lower end, vectorised:
+    # the integrand is smooth there (no kink: the fatigue limit is the lower bound).
     edges = lower + (upper - lower) * np.linspace(0, 1, 41) ** 2
-    value = sum(integrate.quad(integrand, a, b, limit=200, epsabs=0.0, epsrel=1e-10)[0]
-                for a, b in zip(edges[:-1], edges[1:]))
+    x, w = np.polynomial.legendre.leggauss(32)
+    half, mid = 0.5 * np.diff(edges), 0.5 * (edges[1:] + edges[:-1])
+    s = (mid[:, None] + half[:, None] * x[None, :]).ravel()
+    weights = (half[:, None] * w[None, :]).ravel()
+    value = float(np.sum(weights * pdf(s) * (g * s) ** k) / C)
     return DamageResult(method, float(rate * value * duration), float(duration),
                         None if speed is None else speed * duration, rate * duration, float(static_stress))
 

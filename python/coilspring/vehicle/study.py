@@ -82,8 +82,8 @@ def analyse(mr: ModelRide, cfg: RideConfig, profile):
     f = mr.psd["spring1:force_top"][0]
     linear_names = spectra + ([f"spring1:tau:{first.stress_points[0]}"] if first.stress_kind == "shear" else [])
     if cfg.track is not None and profile.spec is not None:
-        mr.psd_frequency_domain = frequency_domain_psd(mr.bogie, profile.spec, ride.speed, np.maximum(f, 1e-3),
-                                                       linear_names)
+        fd = frequency_domain_psd(mr.bogie, profile.spec, ride.speed, np.maximum(f[f <= 250.0], 1e-3), linear_names)
+        mr.psd_frequency_domain = {k: np.concatenate([v, np.full(f.size - v.size, np.nan)]) for k, v in fd.items()}
         if first.stress_kind == "shear":
             name = f"spring1:tau:{first.stress_points[0]}"
             mr.psd[name] = _welch(ride.t, ride.values[name], r.welch_segment, r.skip)
