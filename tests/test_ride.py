@@ -86,3 +86,41 @@ def test_bad_vehicle_parameters():
         VehicleParameters.from_dict({"colour": "red"})
     with pytest.raises(InvalidParameterError, match="springs"):
         Bogie(VehicleParameters(), [linear_block(SPEC)])
+
+
+@pytest.fixture(scope="module")
+def flexible_coarse():
+    solid = cs.SolidModel(SPEC, mesh=dict(section_divisions=6, segments_per_coil=16))
+    return cs.FlexibleModel(solid, fmax=300.0)
+
+
+def test_flexible_springs_in_the_bogie(flexible_coarse):
+    from coilspring.vehicle import flexible_block
+
+    p = VehicleParameters()
+    blocks = [flexible_block(flexible_coarse) for _ in range(8)]
+    bog = Bogie(p, blocks)
+    assert bog.free_count == 5 + 8 * len(flexible_coarse.frequencies)
+    st = dict(zip([q.name for q in bog.probes], bog.static_outputs()))
+    # Vertical balance of frame and car body: the springs' top reactions carry the sprung weight
+    # and the share of each spring's weight its mass matrix lumps on the top seat.
+    top_share = (blocks[0].M @ blocks[0].rigid)[-1]
+    expected = (p.car_body_part + p.bogie_mass + 8 * top_share) * p.gravity
+    assert sum(st[f"spring{i + 1}:force_top"] for i in range(8)) == pytest.approx(expected, rel=1e-9)
+    # The recovered static stress at the gauge point equals the flexible model's own recovery
+    # of the same reduced state (seat compression and modal coordinates from the vehicle).
+    q = bog.static_state()
+    u = bog._maps[0] @ q
+    s = np.zeros(flexible_coarse.size)
+    nb = len(flexible_coarse.kept_master_dofs)
+    s[nb:] = u[:-2]
+    s[flexible_coarse.coordinate("bottom_uz")], s[flexible_coarse.coordinate("top_uz")] = u[-2], u[-1]
+    own = flexible_coarse.stress(s)["components"][0]
+    point = flexible_coarse.point_names[0]
+    ours = [st[f"spring1:{c}:{point}"] for c in ("xx", "yy", "zz", "xy", "yz", "zx")]
+    assert np.allclose(ours, own, rtol=1e-9, atol=1e-9 * np.abs(own).max())
+    # A short ride runs on the exact integrator; its linear system gives the frequency-domain PSD.
+    prof = ride_profile(TrackSpec("german-low", seed=1), V, 0.5, p.half_wheelbase)
+    ride = simulate_ride(bog, prof, V, 0.5, sample_rate=2000.0)
+    assert np.all(np.isfinite(ride.values["spring1:force_top"]))
+    assert abs(np.mean(ride.values["spring1:force_top"]) / st["spring1:force_top"] - 1) < 0.05
