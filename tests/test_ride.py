@@ -124,3 +124,14 @@ def test_flexible_springs_in_the_bogie(flexible_coarse):
     ride = simulate_ride(bog, prof, V, 0.5, sample_rate=2000.0)
     assert np.all(np.isfinite(ride.values["spring1:force_top"]))
     assert abs(np.mean(ride.values["spring1:force_top"]) / st["spring1:force_top"] - 1) < 0.05
+
+
+def test_beam_springs_carry_the_weight():
+    from coilspring.vehicle import beam_block
+
+    p = VehicleParameters()
+    blocks = [beam_block(SPEC, elements_per_coil=8) for _ in range(8)]
+    bog = Bogie(p, blocks)
+    st = dict(zip([q.name for q in bog.probes], bog.static_outputs()))
+    expected = (p.car_body_part + p.bogie_mass + 8 * (blocks[0].M @ blocks[0].rigid)[-1]) * p.gravity
+    assert sum(st[f"spring{i + 1}:force_top"] for i in range(8)) == pytest.approx(expected, rel=1e-9)
