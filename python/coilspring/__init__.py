@@ -28,6 +28,8 @@ _LAZY = {
     "WaveModel": "coilspring.models.wave",
     "SolidModel": "coilspring.models.solid",
     "FlexibleModel": "coilspring.models.flexible",
+    "FittedSpring": "coilspring.models.fitted",
+    "FitError": "coilspring.fitting",
 }
 
 

@@ -17,6 +17,7 @@ from typing import Callable, Dict, Optional
 from coilspring.errors import InvalidParameterError
 from coilspring.models.beam import BeamModel
 from coilspring.models.chain import ChainModel
+from coilspring.models.fitted import FittedSpring
 from coilspring.models.flexible import FlexibleModel
 from coilspring.models.linear import LinearSpring
 from coilspring.models.solid import SolidModel
@@ -115,14 +116,25 @@ MODELS: Dict[str, ModelEntry] = {
         # Its VTU carries its own fields (mesh, static case, the constrained modes).
         export_vtu=lambda m, path, fields, progress: m.export_vtu(path),
         save=lambda m, path: m.save(path)),
+    # The fitted state-space element: fitted to the flexible model's harmonic (its modal
+    # damping, viscous=True) over 1-200 Hz to 2 %, at most 30 states (docs/multibody.md).
+    "fitted": ModelEntry(
+        label="fitted state space",
+        settings={level: dict(band=(1.0, 200.0), tolerance=0.02, max_states=30) for level in MESH_LEVELS},
+        build=lambda spec, settings, progress, cache: FittedSpring.from_model(cache["flexible"].model, **settings),
+        static_stiffness=lambda m: m.static_stiffness(),
+        modes=lambda m, count, progress: m.modes(),
+        harmonic=lambda m, f, progress: m.harmonic(f),
+        simulate=lambda m, excitation, sample_rate, progress: m.simulate(excitation, sample_rate=sample_rate),
+        missing={"export_vtu": "the fitted element has no geometry to export"}),
 }
 
 MODEL_NAMES = tuple(MODELS)
 LABELS = {name: entry.label for name, entry in MODELS.items()}
 #: Which model the others are compared with: the most faithful one that is available.
-REFERENCE_ORDER = ("solid", "flexible", "beam", "wave", "chain", "linear")
+REFERENCE_ORDER = ("solid", "flexible", "beam", "wave", "chain", "linear", "fitted")
 #: Models that are built from another model of the same spec (built first, through the cache).
-BUILT_FROM = {"flexible": "solid"}
+BUILT_FROM = {"flexible": "solid", "fitted": "flexible"}
 
 
 def parse_model_list(text: Optional[str]):
