@@ -41,8 +41,11 @@ def realisation(fit: PoleResidueFit, column: int = 0) -> Tuple[np.ndarray, np.nd
     return A, B, C, float(fit.d[column])
 
 
-def crossing_frequencies(fit: PoleResidueFit, column: int = 0, rel_tol: float = 1e-7) -> np.ndarray:
-    """omega >= 0 where Re Z(j omega) = 0 (imaginary eigenvalues of the Hamiltonian), ascending."""
+def crossing_frequencies(fit: PoleResidueFit, column: int = 0, rel_tol: float = 1e-3) -> np.ndarray:
+    """omega >= 0 where Re Z(j omega) may be 0: the eigenvalues of the Hamiltonian on or near the
+    imaginary axis (|Re| <= rel_tol |lambda|), ascending. Round-off moves true crossings off
+    the axis (ill-conditioned fits of noisy data: 1e-7 missed one), so candidates are taken
+    generously: a false one only splits a band that is then sampled on both sides."""
     A, B, C, D = realisation(fit, column)
     n = len(B)
     scale = max(np.max(np.abs(fit.poles)), 1e-300)
@@ -83,8 +86,11 @@ class Violation:
 
 
 def violations(fit: PoleResidueFit, column: int = 0) -> List[Violation]:
-    """Bands of omega with Re Z(j omega) < 0, found by the Hamiltonian test (empty when passive)."""
-    w = crossing_frequencies(fit, column)
+    """Bands of omega with Re Z(j omega) < 0, found by the Hamiltonian test (empty when passive):
+    Re Z has one sign between consecutive crossings, so each band (split further at the poles'
+    frequencies) is sampled at 62 log-spaced points and its minimum kept."""
+    w = np.unique(np.concatenate([crossing_frequencies(fit, column), np.abs(fit.poles.imag)]))
+    w = w[w > 0]
     top = max(np.max(np.abs(fit.poles)) if len(fit.poles) else 1.0, w[-1] if len(w) else 0.0)
     edges = np.concatenate([[0.0], w, [np.inf]])
     out = []

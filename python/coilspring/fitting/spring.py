@@ -106,7 +106,8 @@ def fit_axial(frequencies, point, transfer, static_stiffness: float, *, toleranc
               safety: float = 0.9) -> AxialFit:
     """Fits K_p(f), K_t(f) [N/m] (K(0) = static_stiffness exactly), stable and passive.
 
-    order: None (smallest total order whose fit is within ``tolerance``, at most max_states),
+    order: None (smallest total order whose fit is within ``tolerance``, at most max_states,
+    grown one complex pair at a time in the channel with the larger error),
     an int (that many states in total, shared between the channels where the error is
     largest; no tolerance check) or (rigid, compression) states. The search aims at
     safety x tolerance so that passivity enforcement has room. Raises FitError (with the best
@@ -170,7 +171,8 @@ def fit_axial(frequencies, point, transfer, static_stiffness: float, *, toleranc
         if sum(ns) >= limit:
             break
         errs = [channel_error(name, n) for name, n in zip(CHANNELS, ns)]
-        ns[int(np.argmax(errs))] += 1
+        # One more complex pair where the error is largest (a last single state if only one is left).
+        ns[int(np.argmax(errs))] += min(2, limit - sum(ns))
     if total is not None:
         return _checked(assemble(ns, True))
     raise FitError(f"fit: no stable passive fit within tolerance {tolerance:.3g} up to {max_states} states; "

@@ -70,6 +70,28 @@ class FittedSpring:
         return cls(fit, spec=spec, source=source)
 
     @classmethod
+    def from_sweep(cls, t, displacement, force_top, force_bottom, *, frequencies=None, band=None,
+                   method: str = "spectral-ratio", static_stiffness: Optional[float] = None,
+                   tolerance: float = 0.05, max_states: int = 30, order=None, spec=None) -> "FittedSpring":
+        """Fits a bench sweep (top seat driven, both seat forces measured): K_p and K_t come from
+        the workbench's estimator (coilspring.workbench.measured.estimate_stiffness, as
+        ``coilspring compare`` uses), over ``band`` (default: the excited band) on ``frequencies``
+        (default 400 points); k from the K_t estimate's extrapolation to 0 Hz unless given."""
+        from coilspring.workbench.compare import measured_static_stiffness
+        from coilspring.workbench.measured import estimate_stiffness, excited_band
+
+        lo, hi = excited_band(t, displacement) if band is None else (float(band[0]), float(band[1]))
+        lo = max(lo, 1e-3 * hi)
+        f = np.linspace(lo, hi, 400) if frequencies is None else np.asarray(frequencies, dtype=float)
+        kp = estimate_stiffness(t, displacement, force_top, f, method=method)
+        kt = estimate_stiffness(t, displacement, force_bottom, f, method=method)
+        keep = np.isfinite(kp.stiffness) & np.isfinite(kt.stiffness)
+        fk, kpk, ktk = kp.frequencies[keep], kp.stiffness[keep], kt.stiffness[keep]
+        k = float(static_stiffness) if static_stiffness is not None else measured_static_stiffness(fk, ktk)
+        return cls.from_response(fk, kpk, ktk, k, tolerance=tolerance, max_states=max_states, order=order,
+                                 spec=spec, source="bench sweep")
+
+    @classmethod
     def from_model(cls, model, *, band=DEFAULT_BAND, step_hz: float = DEFAULT_STEP_HZ, tolerance: float = 0.02,
                    max_states: int = 30, order=None, harmonic_options: Optional[dict] = None,
                    progress=None) -> "FittedSpring":
