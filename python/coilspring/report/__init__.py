@@ -139,6 +139,16 @@ def _write_all(page, spec, sections, reference, mesh, sweep, out, result):
             for s in with_h:
                 page.data_link(f"dynamic_stiffness_{s.name}.csv")
     _problems(page, sections, "harmonic")
+    for s in available:
+        if s.fit_error is not None:
+            page.h(2, f"Fit error of the {s.label}")
+            page.p(f"The {s.label} element ({getattr(s, 'settings', {})}) against the harmonic response it was fitted "
+                   f"to (docs/multibody.md).", "note")
+            _columns_csv(out / f"fit_error_{s.name}.csv", {"frequency_hz": s.fit_error["frequencies"],
+                                                          "K_p_error": s.fit_error["point"],
+                                                          "K_t_error": s.fit_error["transfer"]})
+            page.image(plots.fit_error_chart(s.fit_error, s.fit_tolerance), f"fit error {s.name}",
+                       f"fit_error_{s.name}.csv")
 
     # Sweep
     page.h(2, "Bottom reaction force under a sweep")

@@ -55,6 +55,8 @@ class ModelSection:
     stress_frequencies: Optional[np.ndarray] = None
     mesh: object = None  # (nodes Nx3, surface triangles or None) for the picture
     vtu_files: List[str] = field(default_factory=list)
+    fit_error: Optional[dict] = None  # a fitted model's error against what it was fitted to
+    fit_tolerance: Optional[float] = None
 
 
 def frequency_grid(modes=None, band=BAND_HZ, step_hz: float = 0.5, loss_factor: float = 0.01) -> np.ndarray:
@@ -209,6 +211,8 @@ def compute_section(name: str, spec, level: str, quiet: bool, sweep: SweepSettin
             if section.sweep is not None:
                 _estimate_from_sweep(section, sweep)
     section.mesh = _mesh_of(model)
+    if callable(getattr(model, "fit_error", None)):  # the fitted element (coilspring.models.fitted)
+        section.fit_error, section.fit_tolerance = model.fit_error(), float(model.fit.tolerance)
     if vtu_dir is not None and registry.MODELS[name].export_vtu is not None:
         path = vtu_dir / f"{name}.vtu"
         _run(section, "export_vtu", quiet, model, str(path), _mode_fields(section))

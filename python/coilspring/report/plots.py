@@ -11,7 +11,8 @@ import numpy as np  # noqa: E402
 
 TYPE_COLOURS = {"expansion": "tab:red", "twist": "tab:blue", "bending": "tab:green"}
 STYLE = {"linear": dict(color="k", ls="--"), "chain": dict(color="tab:orange"), "beam": dict(color="tab:purple"),
-         "wave": dict(color="tab:cyan"), "solid": dict(color="tab:red"), "flexible": dict(color="tab:blue", ls="-.")}
+         "wave": dict(color="tab:cyan"), "solid": dict(color="tab:red"), "flexible": dict(color="tab:blue", ls="-."),
+         "fitted": dict(color="tab:green", ls=":")}
 
 
 def png(fig) -> bytes:
@@ -149,4 +150,18 @@ def axial_shapes_chart(section, count: int = 4) -> bytes:
     ax.set_ylabel("normalised amplitude")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    return png(fig)
+
+
+def fit_error_chart(fit_error: dict, tolerance: float) -> bytes:
+    """The fitted element's |K_fit - K| / max(|K|, k) against frequency, K_p and K_t."""
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    f = fit_error["frequencies"]
+    ax.semilogy(f, np.maximum(fit_error["point"], 1e-9) * 100, lw=1.0, label="K_p")
+    ax.semilogy(f, np.maximum(fit_error["transfer"], 1e-9) * 100, lw=1.0, label="K_t")
+    ax.axhline(tolerance * 100, color="k", ls="--", lw=0.8, label="tolerance")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("|K_fit - K| / max(|K|, k) [%]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
     return png(fig)
