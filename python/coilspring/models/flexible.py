@@ -477,6 +477,13 @@ class FlexibleModel:
         m._arrays = d
         return m
 
+    def to_exudyn(self, path) -> Path:
+        """Writes the model for Exudyn's FEMinterface.LoadFromFile / ObjectFFRFreducedOrder
+        (coilspring.io.exudyn; docs/multibody.md). Needs the solid model."""
+        from coilspring.io.exudyn import write_exudyn
+
+        return write_exudyn(self, path)
+
     def export_vtu(self, path, *, modes: Optional[Sequence[int]] = None, static_displacement: float = -0.01) -> Path:
         """VTU (quadratic tetrahedra) with the fixed-interface mode shapes ("mode<j>_<f>Hz",
         mass-normalised), the static axial case's displacement and its stress components and

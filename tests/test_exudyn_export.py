@@ -1,0 +1,100 @@
+"""The flexible spring exported to Exudyn (coilspring.io.exudyn) and loaded there as an
+ObjectFFRFreducedOrder: Exudyn builds its reduced matrices and invariants from our full M, K,
+mesh and basis, so its frequencies and stresses are an independent check of the file."""
+import numpy as np
+import pytest
+
+exu = pytest.importorskip("exudyn")
+pytest.importorskip("scipy")
+
+import exudyn.itemInterface as eii  # noqa: E402
+import scipy.linalg  # noqa: E402
+
+import coilspring as cs  # noqa: E402
+from coilspring.io.exudyn import add_to_mbs, load_exudyn  # noqa: E402
+from coilspring.models import registry  # noqa: E402
+
+# Eigenvalues of 35 x 35 reduced matrices in double precision agree to ~1e-12; the target is 1e-6.
+FREQ_TOL = 1e-6
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    cache = {}
+    flex = registry.build("flexible", cs.presets.paper(), "coarse", cache=cache).model
+    path = flex.to_exudyn(tmp_path_factory.mktemp("exudyn") / "spring.npz")
+    return flex, load_exudyn(path)
+
+
+def _system(loaded, top_joint=True, bottom_joint=True, damping=False):
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    d = add_to_mbs(mbs, loaded=loaded, modal_damping=damping)
+    ground = mbs.AddObject(eii.ObjectGround())
+    fem = d["fem"]
+    out = {"SC": SC, "mbs": mbs, "spring": d}
+    if bottom_joint:
+        mb = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=d["node_rigid"]))
+        mg = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
+        out["bottom_joint"] = mbs.AddObject(eii.GenericJoint(markerNumbers=[mg, mb], constrainedAxes=[1] * 6))
+    if top_joint:
+        top = [s for s in fem.nodeSets if s["Name"] == "top_seat"][0]
+        centre = np.asarray(fem.nodes["Position"])[np.asarray(top["NodeNumbers"])].mean(axis=0)
+        out["top_centre"] = centre
+        out["top_ground_marker"] = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=list(centre)))
+        out["top_joint"] = mbs.AddObject(eii.GenericJoint(markerNumbers=[out["top_ground_marker"], d["marker_top"]],
+                                                          constrainedAxes=[1] * 6))
+    return out
+
+
+def _frequencies(mbs, count):
+    mbs.Assemble()
+    ev, _ = exu.solver.ComputeODE2Eigenvalues(mbs, ignoreAlgebraicEquations=False, useAbsoluteValues=True)
+    f = np.sqrt(np.abs(np.sort(ev))) / (2 * np.pi)
+    return f[f > 1e-3][:count]
+
+
+def test_constrained_frequencies_equal_ours(exported):
+    flex, path = exported
+    s = _system(path)
+    f = _frequencies(s["mbs"], len(flex.frequencies))
+    assert len(f) == len(flex.frequencies)
+    assert np.max(np.abs(f / flex.frequencies - 1)) < FREQ_TOL
+
+
+def test_top_free_frequencies_equal_ours(exported):
+    flex, path = exported
+    s = _system(path, top_joint=False)
+    # ours: the reduced model with only the bottom seat held
+    keep = list(range(6, flex.size))
+    ref = np.sqrt(scipy.linalg.eigh(flex.stiffness[np.ix_(keep, keep)], flex.mass[np.ix_(keep, keep)],
+                                    eigvals_only=True)) / (2 * np.pi)
+    f = _frequencies(s["mbs"], len(ref))
+    assert len(f) == len(ref)
+    assert np.max(np.abs(f / ref - 1)) < FREQ_TOL
+
+
+def test_static_stress_at_the_end_coil_point_matches_ours(exported):
+    flex, path = exported
+    dz = -0.01
+    s = _system(path)
+    mbs = s["mbs"]
+    # move the top seat's ground marker by dz: the joint then holds the seat there
+    mbs.SetMarkerParameter(s["top_ground_marker"], "localPosition", list(s["top_centre"] + [0.0, 0.0, dz]))
+    mbs.Assemble()
+    settings = exu.SimulationSettings()
+    settings.staticSolver.newton.relativeTolerance = 1e-12
+    settings.staticSolver.newton.absoluteTolerance = 1e-6
+    settings.staticSolver.numberOfLoadSteps = 1
+    exu.SolveStatic(mbs, settings)
+    p = flex.point_names.index("end_coil_inner")
+    node = int(flex.point_nodes[p])
+    theirs = np.asarray(mbs.GetObjectOutputSuperElement(s["spring"]["object"], exu.OutputVariableType.StressLocal,
+                                                        node, configuration=exu.ConfigurationType.Current))
+    ours = flex.stress(flex.static_state(dz))["components"][p]  # xx, yy, zz, xy, yz, zx
+    ours_exudyn_order = ours[[0, 1, 2, 4, 5, 3]]
+    scale = np.max(np.abs(ours))
+    assert np.max(np.abs(theirs - ours_exudyn_order)) < 0.01 * scale
+    vm = lambda c: np.sqrt(0.5 * ((c[0] - c[1]) ** 2 + (c[1] - c[2]) ** 2 + (c[2] - c[0]) ** 2)
+                           + 3 * (c[3] ** 2 + c[4] ** 2 + c[5] ** 2))
+    assert abs(vm(theirs) / vm(ours_exudyn_order) - 1) < 0.01
