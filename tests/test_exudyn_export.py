@@ -38,8 +38,7 @@ def _system(loaded, top_joint=True, bottom_joint=True, damping=False):
         mg = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
         out["bottom_joint"] = mbs.AddObject(eii.GenericJoint(markerNumbers=[mg, mb], constrainedAxes=[1] * 6))
     if top_joint:
-        top = [s for s in fem.nodeSets if s["Name"] == "top_seat"][0]
-        centre = np.asarray(fem.nodes["Position"])[np.asarray(top["NodeNumbers"])].mean(axis=0)
+        centre = np.asarray(fem.nodes["Position"])[d["seat_nodes"]["top_seat"]].mean(axis=0)
         out["top_centre"] = centre
         out["top_ground_marker"] = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=list(centre)))
         out["top_joint"] = mbs.AddObject(eii.GenericJoint(markerNumbers=[out["top_ground_marker"], d["marker_top"]],
@@ -98,3 +97,53 @@ def test_static_stress_at_the_end_coil_point_matches_ours(exported):
     vm = lambda c: np.sqrt(0.5 * ((c[0] - c[1]) ** 2 + (c[1] - c[2]) ** 2 + (c[2] - c[0]) ** 2)
                            + 3 * (c[3] ** 2 + c[4] ** 2 + c[5] ** 2))
     assert abs(vm(theirs) / vm(ours_exudyn_order) - 1) < 0.01
+
+
+def test_sweep_bottom_force_matches_ours_away_from_resonances(exported):
+    """A 2 s sine sweep of the top seat (1-200 Hz, faded in over 0.2 s) through the GenericJoint's
+    prescribed offset, generalized-alpha without numerical damping at h = 0.125 ms (phase error
+    (w h)^2 / 12 = 2e-3 at 200 Hz), against our dynamics engine; 1 % in 0.05 s windows away
+    from the constrained modes: 10 % or 2 Hz. (At 3 % the window 75.6-80.6 Hz, just after the
+    64 and 72 Hz resonances, differed by 1.3 %: at 100 Hz/s the free ringing of those modes,
+    decay time 1/(zeta w) = 0.45 s, dominates there and carries the integrator's period error.)"""
+    from coilspring.excitation import LinearSweep
+
+    flex, loaded = exported
+    ex = LinearSweep(amplitude=1e-3, f_start=1.0, f_end=200.0, duration=2.0, fade_in=0.2)
+    ours = flex.simulate(ex, sample_rate=2000.0)
+    s = _system(loaded, damping=True)
+    mbs = s["mbs"]
+    drive = lambda mbs_, t, item, par: [0.0, 0.0, float(ex.evaluate(np.array([t]))[0][0]), 0.0, 0.0, 0.0]
+    drive_t = lambda mbs_, t, item, par: [0.0, 0.0, float(ex.evaluate(np.array([t]))[1][0]), 0.0, 0.0, 0.0]
+    mbs.SetObjectParameter(s["top_joint"], "offsetUserFunction", drive)
+    mbs.SetObjectParameter(s["top_joint"], "offsetUserFunction_t", drive_t)
+    sensor = mbs.AddSensor(eii.SensorObject(objectNumber=s["bottom_joint"], storeInternal=True,
+                                            outputVariableType=exu.OutputVariableType.ForceLocal))
+    mbs.Assemble()
+    settings = exu.SimulationSettings()
+    settings.timeIntegration.endTime = 2.0
+    settings.timeIntegration.numberOfSteps = 16000
+    settings.timeIntegration.generalizedAlpha.spectralRadius = 1.0
+    settings.timeIntegration.newton.relativeTolerance = 1e-10
+    settings.timeIntegration.verboseMode = 0
+    settings.solutionSettings.writeSolutionToFile = False  # deprecated names, still in 1.13.6
+    settings.solutionSettings.sensorsWritePeriod = 5e-4
+    exu.SolveDynamic(mbs, settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    data = np.asarray(mbs.GetSensorStoredData(sensor))
+    theirs = np.interp(ours.t, data[:, 0], data[:, 3])  # z component
+    # The joint reports the force on the ground side; its sign is fixed by the quasi-static start.
+    start = slice(400, 600)
+    sign = np.sign(np.dot(theirs[start], ours.force_bottom[start]))
+    theirs = sign * theirs
+    modes = flex.frequencies
+    window, checked = 100, 0
+    for i in range(400, len(ours.t) - window, window):
+        sl = slice(i, i + window)
+        lo, hi = ours.frequency[sl].min(), ours.frequency[sl].max()
+        margin = np.maximum(0.10 * modes, 2.0)
+        if np.any((modes + margin > lo) & (modes - margin < hi)):
+            continue
+        rms = np.sqrt(np.mean(ours.force_bottom[sl] ** 2))
+        assert np.sqrt(np.mean((theirs[sl] - ours.force_bottom[sl]) ** 2)) <= 0.01 * rms, f"{lo:.1f}-{hi:.1f} Hz"
+        checked += 1
+    assert checked >= 4

@@ -149,3 +149,13 @@ def test_fit_to_noisy_bench_data_stays_passive():
     data = estimate_stiffness(r.t, x, fb, f)
     assert fitted.static_stiffness() == measured_static_stiffness(data.frequencies, data.stiffness)
     assert abs(fitted.harmonic([0.0]).transfer[0] / fitted.static_stiffness() - 1) < 1e-12
+
+
+def test_cli_knows_the_fitted_model_and_the_exudyn_format(tmp_path):
+    from coilspring import cli
+
+    assert "fitted" in registry.parse_model_list("fitted")
+    # The Exudyn format is for the flexible model only: refused before anything is built.
+    with pytest.raises(cs.InvalidParameterError, match="--format"):
+        cli.main(["--debug", "export", "--model", "chain", "--format", "exudyn", "--mesh", "coarse",
+                  "--out", str(tmp_path)])

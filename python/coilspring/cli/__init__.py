@@ -113,6 +113,9 @@ def build_parser() -> argparse.ArgumentParser:
     _spec(p)
     _one_model(p, "solid")
     p.add_argument("--out", default="coilspring-export", help="output folder (default: coilspring-export)")
+    p.add_argument("--format", default="vtu", choices=("vtu", "exudyn"),
+                   help="vtu: VTU files and the reduced model (default); exudyn: the flexible model as an Exudyn "
+                        "FEMinterface file (docs/multibody.md)")
     _mesh(p)
     _quiet(p)
     p.set_defaults(func=commands.export)

@@ -221,6 +221,12 @@ def export(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     entry = registry.MODELS[args.model]
+    if getattr(args, "format", "vtu") == "exudyn":
+        if args.model != "flexible":
+            raise InvalidParameterError(f"--format: exudyn export is for --model flexible, got --model {args.model}")
+        path = _build(args.model, spec, args).to_exudyn(out / f"{args.model}_exudyn.npz")
+        print(f"wrote {path} (load it with coilspring.io.exudyn.add_to_mbs; docs/multibody.md)")
+        return 0
     if entry.export_vtu is None and entry.save is None:
         raise InvalidParameterError(f"--model: the {args.model} model has nothing to export (no export_vtu or save)")
     model = _build(args.model, spec, args)

@@ -123,14 +123,26 @@ def load_exudyn(path, *, rigid_body_node_type: str = "NodeType.RotationRxyz"):
     return fem, cms
 
 
+def marker_nodes(node_numbers, count: int = 8) -> np.ndarray:
+    """``count`` nodes spread over a seat's node set (all of them if count is 0 or larger).
+    The seat moves rigidly in the exported basis (the seat tie), so any three non-collinear
+    seat nodes fix its motion exactly; a marker on all 542 nodes of the coarse mesh cost Exudyn
+    ~50 ms per time step, on 16 nodes 3.8 ms, on 4 nodes 2.2 ms (loaded 2-core machine)."""
+    ids = np.asarray(node_numbers, dtype=int)
+    if count <= 0 or count >= len(ids):
+        return ids
+    return ids[np.linspace(0, len(ids) - 1, int(count)).round().astype(int)]
+
+
 def add_to_mbs(mbs, path=None, *, loaded=None, position=(0.0, 0.0, 0.0), modal_damping: bool = True,
-               name: str = "spring"):
+               name: str = "spring", seat_marker_nodes: int = 8):
     """Adds the spring of a write_exudyn file (or of ``loaded`` = load_exudyn(path)) to ``mbs``.
 
     Returns a dict: "object" (the ObjectFFRFreducedOrder), "node_rigid" (the floating frame =
     the bottom seat), "node_modal" (modal coordinates: 6 top-seat static modes, then the
     fixed-interface modes), "marker_bottom", "marker_top" (MarkerSuperElementRigid on the seat
-    node sets, uniform weights), "cms" and "fem". modal_damping: the reduced damping matrix is
+    node sets, uniform weights, on ``seat_marker_nodes`` nodes of each set, see
+    :func:`marker_nodes`; "seat_nodes" maps the set names to them), "cms" and "fem". modal_damping: the reduced damping matrix is
     coilspring's modal damping (2 zeta omega on the fixed-interface modes), else none.
     """
     import exudyn as exu
@@ -146,14 +158,15 @@ def add_to_mbs(mbs, path=None, *, loaded=None, position=(0.0, 0.0, 0.0), modal_d
         D = exu.MatrixContainer()
         D.SetWithDenseMatrix(np.asarray(fem.metaData["damping_matrix_reduced"]), useDenseMatrix=False)
         mbs.SetObjectParameter(body["oFFRFreducedOrder"], "dampingMatrixReduced", D)
-    markers = {}
+    markers, seat_nodes = {}, {}
     for ns in fem.nodeSets:
+        ids = marker_nodes(ns["NodeNumbers"], seat_marker_nodes)
+        seat_nodes[ns["Name"]] = ids
         markers[ns["Name"]] = mbs.AddMarker(eii.MarkerSuperElementRigid(
-            bodyNumber=body["oFFRFreducedOrder"], meshNodeNumbers=np.asarray(ns["NodeNumbers"]).tolist(),
-            weightingFactors=np.asarray(ns["NodeWeights"]).tolist(),
-            offset=[0.0, 0.0, 0.0], useAlternativeApproach=True))
+            bodyNumber=body["oFFRFreducedOrder"], meshNodeNumbers=ids.tolist(),
+            weightingFactors=[1.0 / len(ids)] * len(ids), offset=[0.0, 0.0, 0.0], useAlternativeApproach=True))
     return {"object": body["oFFRFreducedOrder"], "node_rigid": body["nRigidBody"], "node_modal": body["nGenericODE2"],
-            "marker_bottom": markers["bottom_seat"], "marker_top": markers["top_seat"], "cms": cms, "fem": fem}
+            "marker_bottom": markers["bottom_seat"], "marker_top": markers["top_seat"], "seat_nodes": seat_nodes, "cms": cms, "fem": fem}
 
 
 __all__ = ["write_exudyn", "load_exudyn", "add_to_mbs", "exudyn_basis", "FORMAT"]
