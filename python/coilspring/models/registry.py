@@ -122,7 +122,7 @@ MODELS: Dict[str, ModelEntry] = {
         label="fitted state space",
         settings={level: dict(band=(1.0, 200.0), tolerance=0.02, max_states=30) for level in MESH_LEVELS},
         build=lambda spec, settings, progress, cache: FittedSpring.from_model(cache["flexible"].model, **settings),
-        static_stiffness=lambda m: m.static_stiffness(),
+        static_stiffness=lambda m, progress=None: m.static_stiffness(),  # the report passes a progress bar
         modes=lambda m, count, progress: m.modes(),
         harmonic=lambda m, f, progress: m.harmonic(f),
         simulate=lambda m, excitation, sample_rate, progress: m.simulate(excitation, sample_rate=sample_rate),
