@@ -85,6 +85,7 @@ def test_static_stress_at_the_end_coil_point_matches_ours(exported):
     settings.staticSolver.newton.relativeTolerance = 1e-12
     settings.staticSolver.newton.absoluteTolerance = 1e-6
     settings.staticSolver.numberOfLoadSteps = 1
+    settings.solutionSettings.writeSolutionToFile = False  # no solution/ folder in the working directory
     exu.SolveStatic(mbs, settings)
     p = flex.point_names.index("end_coil_inner")
     node = int(flex.point_nodes[p])
