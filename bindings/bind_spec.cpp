@@ -3,6 +3,8 @@
 #include "coilspring/spring/centerline.hpp"
 #include "coilspring/spring/classical.hpp"
 #include "coilspring/common/dependencies.hpp"
+#include "coilspring/common/errors.hpp"
+#include "coilspring/common/memory.hpp"
 #include "coilspring/modal/mode_labels.hpp"
 #include "coilspring/spring/spring_spec.hpp"
 
@@ -104,4 +106,16 @@ void bind_spec(py::module_& m) {
         .def_readonly("label", &ModeEnergy::label);
     m.def("classify_mode", &classify_mode, py::arg("positions"), py::arg("theta"), py::arg("translations"),
           py::arg("masses"));
+
+    // Memory checks (issue 20): the Python side checks its own large allocations the same way.
+    // Registered after module.cpp's InvalidParameterError, so pybind11 tries this one first.
+    py::register_exception<InsufficientMemory>(m, "InsufficientMemoryError", m.attr("InvalidParameterError"));
+    py::class_<MemoryLimits>(m, "MemoryLimits")
+        .def_readonly("mem_available", &MemoryLimits::mem_available)
+        .def_readonly("cgroup_free", &MemoryLimits::cgroup_free)
+        .def_readonly("address_space_free", &MemoryLimits::address_space_free)
+        .def("available", &MemoryLimits::available)
+        .def("describe", &MemoryLimits::describe);
+    m.def("memory_limits", &memory_limits);
+    m.def("require_memory", &require_memory, py::arg("parameter"), py::arg("bytes"), py::arg("what"), py::arg("hint"));
 }

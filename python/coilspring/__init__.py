@@ -14,7 +14,7 @@ from importlib import import_module
 
 from coilspring import presets
 from coilspring.classical import classical_figures
-from coilspring.errors import Cancelled, CoilspringError, InvalidParameterError, SolverError
+from coilspring.errors import Cancelled, CoilspringError, InsufficientMemoryError, InvalidParameterError, SolverError
 from coilspring.models.linear import LinearSpring
 from coilspring.results import HarmonicResponse, Modes
 from coilspring.spec import Damping, Material, SpringSpec, load_spec, save_spec
@@ -40,5 +40,5 @@ def __getattr__(name):
 __all__ = [
     "SpringSpec", "Material", "Damping", "load_spec", "save_spec", "presets", "classical_figures",
     "LinearSpring", "Modes", "HarmonicResponse",
-    "CoilspringError", "InvalidParameterError", "SolverError", "Cancelled", *_LAZY,
+    "CoilspringError", "InvalidParameterError", "InsufficientMemoryError", "SolverError", "Cancelled", *_LAZY,
 ]

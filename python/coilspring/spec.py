@@ -8,6 +8,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
+import re
+import tempfile
+import unicodedata
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,8 +36,10 @@ class Material:
     density: float = 7850.0
 
     def __post_init__(self):
-        core = _core.Material.from_constants(self.youngs_modulus, self.shear_modulus,
-                                             self.poisson_ratio, _as_float("material.density", self.density))
+        # Each constant is checked here, before the binding could turn True into 1.0 (issue 20).
+        constants = [None if getattr(self, k) is None else _as_float(f"material.{k}", getattr(self, k))
+                     for k in ("youngs_modulus", "shear_modulus", "poisson_ratio")]
+        core = _core.Material.from_constants(*constants, _as_float("material.density", self.density))
         # Store the completed, consistent triple.
         object.__setattr__(self, "youngs_modulus", core.youngs_modulus)
         object.__setattr__(self, "shear_modulus", core.shear_modulus)
@@ -83,7 +89,7 @@ class SpringSpec:
 
     def to_core(self) -> _core.SpringSpec:
         s = _core.SpringSpec()
-        s.name = str(self.name)
+        s.name = _check_name(self.name)
         for key in _SIZE_FIELDS:
             setattr(s, key, _as_float(key, getattr(self, key)))
         if self.ends not in ("closed", "open"):
@@ -110,13 +116,20 @@ class SpringSpec:
 
     @classmethod
     def from_dict(cls, data: dict) -> "SpringSpec":
-        data = dict(data)
+        """From a TOML/JSON-style dict. Missing ``material`` or ``damping`` tables take the
+        defaults of docs/spring-definition.md, with a warning that says so."""
         _reject_unknown("spec", data, {f.name for f in dataclasses.fields(cls)})
+        data = dict(data)
         material = data.pop("material", None)
         damping = data.pop("damping", None)
         missing = [k for k in _SIZE_FIELDS if k not in data]
         if missing:
             raise InvalidParameterError(f"{missing[0]}: required field missing from the spring definition")
+        for table, value, default in (("material", material, "spring steel: G = 78.5 GPa, nu = 0.3, density 7850 kg/m^3"),
+                                      ("damping", damping, "modal_ratio 0.005, loss_factor 0.01")):
+            if value is None:
+                warnings.warn(f"{table}: no [{table}] table in the spring definition; using the default "
+                              f"({default}, docs/spring-definition.md)", UserWarning, stacklevel=2)
         if material is not None:
             _reject_unknown("material", material, {f.name for f in dataclasses.fields(Material)})
             data["material"] = Material(**material)
@@ -143,9 +156,32 @@ _SIZE_FIELDS = ("wire_diameter", "mean_diameter", "total_coils", "active_coils",
 def _as_float(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InvalidParameterError(f"{name}: must be a number, got {value!r}")
-    if not math.isfinite(value):
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond the float range (JSON allows 10**400)
+        raise InvalidParameterError(f"{name}: must be finite, got an integer of {value.bit_length()} bits") from None
+    if not math.isfinite(number):
         raise InvalidParameterError(f"{name}: must be finite, got {value!r}")
-    return float(value)
+    return number
+
+
+#: Longest spring name; names label reports and (made safe by :func:`path_safe_name`) folders.
+MAX_NAME_LENGTH = 100
+
+
+def _check_name(name: Any) -> str:
+    if not isinstance(name, str):
+        raise InvalidParameterError(f"name: must be a string, got {name!r}")
+    if not name.strip() or len(name) > MAX_NAME_LENGTH or any(unicodedata.category(c)[0] == "C" for c in name):
+        raise InvalidParameterError(f"name: must be 1..{MAX_NAME_LENGTH} printable characters, got {name!r}")
+    return name
+
+
+def path_safe_name(name: str) -> str:
+    """The spring name as one file-name component: letters, digits, '.', '_' and '-' only
+    (everything else, path separators included, becomes '_'), never '.' or '..' (issue 20)."""
+    safe = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "spring"
+    return safe[:MAX_NAME_LENGTH]
 
 
 def _reject_unknown(where: str, data: Any, allowed: set) -> None:
@@ -156,12 +192,26 @@ def _reject_unknown(where: str, data: Any, allowed: set) -> None:
         raise InvalidParameterError(f"{where}.{unknown[0]}: unknown field; allowed: {', '.join(sorted(allowed))}")
 
 
+#: A spring definition is a few hundred bytes; anything this big is not one.
+MAX_SPEC_BYTES = 1_000_000
+
+
 def load_spec(path) -> SpringSpec:
     """Reads a spring definition from a .toml or .json file."""
     path = Path(path)
+    if path.is_dir():
+        raise InvalidParameterError(f"spec: {str(path)!r} is a directory, not a .toml/.json file")
     if not path.is_file():
         raise InvalidParameterError(f"spec: no such file {str(path)!r}")
-    text = path.read_text()
+    if path.stat().st_size > MAX_SPEC_BYTES:
+        raise InvalidParameterError(f"spec: {path.name} is {path.stat().st_size} bytes; a spring definition "
+                                    f"is at most {MAX_SPEC_BYTES} bytes")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise InvalidParameterError(f"spec: {path.name} is not UTF-8 text ({err.reason} at byte {err.start})") from None
+    except OSError as err:
+        raise InvalidParameterError(f"spec: cannot read {str(path)!r}: {err.strerror}") from None
     try:
         if path.suffix.lower() == ".json":
             data = json.loads(text)
@@ -169,7 +219,7 @@ def load_spec(path) -> SpringSpec:
             data = tomllib.loads(text)
         else:
             raise InvalidParameterError(f"spec: file must end in .toml or .json, got {path.name!r}")
-    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as err:
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError, RecursionError) as err:
         raise InvalidParameterError(f"spec: {path.name} is not valid {path.suffix[1:].upper()}: {err}") from None
     return SpringSpec.from_dict(data)
 
@@ -181,8 +231,52 @@ def save_spec(spec: SpringSpec, path) -> None:
     path = Path(path)
     data = spec.to_dict()
     if path.suffix.lower() == ".json":
-        path.write_text(json.dumps(data, indent=2) + "\n")
+        text = json.dumps(data, indent=2) + "\n"
     elif path.suffix.lower() == ".toml":
-        path.write_text(tomli_w.dumps(data))
+        text = tomli_w.dumps(data)
     else:
         raise InvalidParameterError(f"path: file must end in .toml or .json, got {path.name!r}")
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_bytes(path, data: bytes) -> None:
+    """Writes ``data`` to a temporary file in the same folder, then renames it onto ``path``: a
+    process killed halfway leaves the old file (or none), never a half-written one (issue 20)."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+
+
+class atomic_path:
+    """``with atomic_path(path) as tmp:`` write to ``tmp`` (same folder, same suffix); on a clean
+    exit it is flushed to disk and renamed onto ``path``, on an exception it is removed."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+
+    def __enter__(self) -> Path:
+        fd, name = tempfile.mkstemp(prefix=f".{self.path.stem}.", suffix=f".part{self.path.suffix}",
+                                    dir=self.path.parent if str(self.path.parent) else ".")
+        os.close(fd)
+        self.tmp = Path(name)
+        return self.tmp
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:
+            self.tmp.unlink(missing_ok=True)
+            return False
+        try:
+            with open(self.tmp, "rb+") as f:
+                os.fsync(f.fileno())
+            os.chmod(self.tmp, 0o666 & ~_umask())
+            os.replace(self.tmp, self.path)
+        except BaseException:
+            self.tmp.unlink(missing_ok=True)
+            raise
+        return False
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

@@ -2,11 +2,21 @@
 // simulated duration, the start state and the output buffers.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "coilspring/common/errors.hpp"
+#include "coilspring/common/memory.hpp"
 #include "dynamics/dynamics_internal.hpp"
 
 namespace coilspring::detail {
+namespace {
+std::string format_count(double v) {
+    std::ostringstream s;
+    s.precision(4);
+    s << v;
+    return s.str();
+}
+}  // namespace
 
 void validate_options(const SimulationOptions& o, Eigen::Index n) {
     if (!std::isfinite(o.rtol) || o.rtol <= 0.0 || o.rtol >= 1.0) throw InvalidParameter("rtol", "must be in (0, 1)");
@@ -64,7 +74,14 @@ StartState start_state(const PartitionedSystem& system, const std::vector<Drive>
 }
 
 SimulationOutput output_buffers(double duration, const SimulationOptions& options, Eigen::Index n, Eigen::Index m) {
-    const Eigen::Index samples = static_cast<Eigen::Index>(std::floor(duration * options.sample_rate * (1.0 + 1e-12))) + 1;
+    // Check the size before allocating (issue 20): t, frequency, prescribed and reactions per
+    // sample (and states, velocities when stored), 8 bytes each.
+    const double sample_count = std::floor(duration * options.sample_rate * (1.0 + 1e-12)) + 1.0;
+    const double per_sample = 8.0 * (2.0 + 2.0 * double(m) + (options.store_states ? 2.0 * double(n) : 0.0));
+    require_memory("duration", sample_count * per_sample,
+                   "the output time series (" + format_count(sample_count) + " samples = duration x sample_rate)",
+                   "lower duration or sample_rate" + std::string(options.store_states ? ", or do not store states" : ""));
+    const Eigen::Index samples = static_cast<Eigen::Index>(sample_count);
     SimulationOutput out;
     out.t = Eigen::VectorXd::LinSpaced(samples, 0.0, static_cast<double>(samples - 1) / options.sample_rate);
     out.prescribed.resize(samples, m);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "linalg/cholmod_status.hpp"
 #include "linalg/cholmod_views.hpp"
 #include "coilspring/common/errors.hpp"
 #include "linalg/two_domain_factor.hpp"
@@ -85,7 +86,8 @@ CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering order
         impl_->factor = cholmod_analyze(&view, &c);
     }
     if (!impl_->factor || c.status < CHOLMOD_OK)
-        throw SolverError("CHOLMOD analysis failed (status " + std::to_string(c.status) + ")");
+        throw SolverError("CHOLMOD analysis failed: " + cholmod_status::text(c.status));
+    cholmod_status::require_factor_memory(c, impl_->factor);
     cholmod_factorize(&view, impl_->factor, &c);
     if (c.status == CHOLMOD_NOT_POSDEF || impl_->factor->minor < impl_->factor->n) {
         const auto col = impl_->factor->minor;
@@ -95,7 +97,7 @@ CholmodSolver::CholmodSolver(const SparseMatrix& A_in, Kind kind, Ordering order
                           ")");
     }
     if (kind == Kind::llt && !impl_->factor->is_ll) throw SolverError("internal: CHOLMOD did not return an LL^T factor");
-    if (c.status < CHOLMOD_OK) throw SolverError("CHOLMOD factorization failed (status " + std::to_string(c.status) + ")");
+    if (c.status < CHOLMOD_OK) throw SolverError("CHOLMOD factorization failed: " + cholmod_status::text(c.status));
 }
 
 CholmodSolver::~CholmodSolver() = default;
@@ -128,7 +130,7 @@ void CholmodSolver::solve_in_place(const double* x, double* y) const {
     cholmod_common& c = impl_->common;
     cholmod_dense b = cholmod_views::dense_view(const_cast<double*>(x), impl_->n, 1, impl_->n);
     cholmod_dense* r = cholmod_solve(CHOLMOD_A, impl_->factor, &b, &c);
-    if (!r) throw SolverError("CHOLMOD solve failed (status " + std::to_string(c.status) + ")");
+    if (!r) throw SolverError("CHOLMOD solve failed: " + cholmod_status::text(c.status));
     const double* rx = static_cast<const double*>(r->x);
     std::copy(rx, rx + impl_->n, y);
     cholmod_free_dense(&r, &c);
@@ -154,7 +156,7 @@ Eigen::MatrixXd CholmodSolver::solve(const Eigen::MatrixXd& B) const {
     cholmod_common& c = impl_->common;
     cholmod_dense b = cholmod_views::dense_view(const_cast<double*>(B.data()), impl_->n, static_cast<int>(B.cols()), impl_->n);
     cholmod_dense* r = cholmod_solve(CHOLMOD_A, impl_->factor, &b, &c);
-    if (!r) throw SolverError("CHOLMOD solve failed (status " + std::to_string(c.status) + ")");
+    if (!r) throw SolverError("CHOLMOD solve failed: " + cholmod_status::text(c.status));
     Eigen::MatrixXd Y = Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(r->x), impl_->n, B.cols());
     cholmod_free_dense(&r, &c);
     return Y;

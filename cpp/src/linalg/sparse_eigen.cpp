@@ -132,7 +132,11 @@ bool rayleigh_ritz(const SparseMatrix& K, const SparseMatrix& M, const Eigen::Ma
     }
     for (int j = 0; j < keep; ++j)
         if (!(residuals(j) <= kMaxResidual) && std::abs(lambda(j)) > 1e-8 * std::abs(lambda(keep - 1))) {
-            failure = "eigenpair " + std::to_string(j) + " has residual " + std::to_string(residuals(j)) + " > 1e-6";
+            // Name the likely cause (issue 20): a shifted matrix that is singular or nearly so,
+            // e.g. a structure held by nothing (both seats free: rigid-body modes at the shift).
+            failure = "eigenpair " + std::to_string(j) + " has residual " + std::to_string(residuals(j)) +
+                      " > 1e-6: K - sigma M is singular or nearly so at the shift (is the structure held? "
+                      "a spring with both seats free has rigid-body modes at 0 Hz)";
             return false;
         }
     out.eigenvalues = lambda.head(keep);

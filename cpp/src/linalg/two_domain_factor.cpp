@@ -11,6 +11,7 @@
 #endif
 
 #include "linalg/blas_products.hpp"
+#include "linalg/cholmod_status.hpp"
 #include "linalg/cholmod_views.hpp"
 #include "coilspring/common/errors.hpp"
 #include "linalg/supernodal_solve.hpp"
@@ -98,7 +99,7 @@ std::vector<int> separator_last_ordering(const SparseMatrix& block, int ni, bool
     std::fill(group.begin() + ni, group.end(), 1);
     cholmod_sparse view = cholmod_views::sparse_view(block);
     if (!cholmod_camd(&view, nullptr, 0, group.data(), perm.data(), &c))
-        throw SolverError("CAMD ordering of a subdomain failed (status " + std::to_string(c.status) + ")");
+        throw SolverError("CAMD ordering of a subdomain failed: " + cholmod_status::text(c.status));
     return perm;
 }
 
@@ -196,11 +197,12 @@ std::unique_ptr<TwoDomainFactor> TwoDomainFactor::factorize(const SparseMatrix& 
             d.factor = cholmod_analyze_p(&view, perm.data(), nullptr, 0, &c);
         }
         if (!d.factor || c.status < CHOLMOD_OK)
-            throw SolverError("CHOLMOD analysis of a subdomain failed (status " + std::to_string(c.status) + ")");
+            throw SolverError("CHOLMOD analysis of a subdomain failed: " + cholmod_status::text(c.status));
         if (!separator_is_last(d.factor, ni)) {
             split_ok[p] = false;
             return;
         }
+        cholmod_status::require_factor_memory(c, d.factor, 2.0);  // both subdomains are factored at once
         const int* order = static_cast<const int*>(d.factor->Perm);
         d.permuted_global.resize(ni);
         for (int q = 0; q < ni; ++q) d.permuted_global[q] = d.interior[order[q]];
@@ -215,7 +217,7 @@ std::unique_ptr<TwoDomainFactor> TwoDomainFactor::factorize(const SparseMatrix& 
                               " of " + std::to_string(n) + ", subdomain " + std::to_string(p + 1) + " of 2)");
         }
         if (c.status < CHOLMOD_OK || !d.factor->is_super || !d.factor->is_ll)
-            throw SolverError("CHOLMOD factorization of a subdomain failed (status " + std::to_string(c.status) + ")");
+            throw SolverError("CHOLMOD factorization of a subdomain failed: " + cholmod_status::text(c.status));
 
         // The separator columns are the factor's last ns; their rows are all separator rows.
         d.L_ss.setZero(ns, ns);

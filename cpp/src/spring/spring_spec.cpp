@@ -11,6 +11,22 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRelTolConsistency = 1e-6;
 
+// Plausibility limits (issue 20; docs/spring-definition.md): wider than any real coil spring,
+// narrow enough that a unit slip (mm for m, GPa for Pa) or a boolean read as 1 is rejected.
+constexpr double kMinModulus = 1e6, kMaxModulus = 1e13;  // Pa: soft elastomers .. diamond
+constexpr double kMinDensity = 100.0, kMaxDensity = 1e5;  // kg/m^3: foams .. the densest metals
+constexpr double kMaxWireDiameter = 1.0, kMaxMeanDiameter = 10.0;  // m
+constexpr double kMinActiveCoils = 1.0, kMaxCoils = 1000.0;
+
+void require_in_closed_range(const std::string& parameter, double value, double lo, double hi,
+                             const std::string& unit, const std::string& why) {
+    if (!(value >= lo && value <= hi)) {
+        std::ostringstream s;
+        s << "must be in [" << lo << ", " << hi << "]" << unit << " (" << why << "), got " << value;
+        throw InvalidParameter(parameter, s.str());
+    }
+}
+
 std::string fmt(double v) {
     std::ostringstream s;
     s << v;
@@ -25,6 +41,8 @@ Material Material::from_constants(std::optional<double> E, std::optional<double>
         throw InvalidParameter("material", "give at least two of youngs_modulus, shear_modulus, poisson_ratio");
     if (E) require_positive("material.youngs_modulus", *E);
     if (G) require_positive("material.shear_modulus", *G);
+    if (E) require_in_closed_range("material.youngs_modulus", *E, kMinModulus, kMaxModulus, " Pa", "elastomers to diamond");
+    if (G) require_in_closed_range("material.shear_modulus", *G, kMinModulus, kMaxModulus, " Pa", "elastomers to diamond");
     if (nu) require_in_open_range("material.poisson_ratio", *nu, -1.0, 0.5);
     Material m;
     m.density = density;
@@ -57,6 +75,12 @@ void Material::validate() const {
     require_positive("material.shear_modulus", shear_modulus);
     require_in_open_range("material.poisson_ratio", poisson_ratio, -1.0, 0.5);
     require_positive("material.density", density);
+    require_in_closed_range("material.youngs_modulus", youngs_modulus, kMinModulus, kMaxModulus, " Pa",
+                            "elastomers to diamond");
+    require_in_closed_range("material.shear_modulus", shear_modulus, kMinModulus, kMaxModulus, " Pa",
+                            "elastomers to diamond");
+    require_in_closed_range("material.density", density, kMinDensity, kMaxDensity, " kg/m^3",
+                            "foams to the densest metals");
     const double E_from_G = 2.0 * shear_modulus * (1.0 + poisson_ratio);
     if (std::abs(E_from_G - youngs_modulus) > kRelTolConsistency * youngs_modulus)
         throw InvalidParameter("material", "E, G and nu are inconsistent: 2 G (1 + nu) = " + fmt(E_from_G) +
@@ -84,6 +108,16 @@ void SpringSpec::validate() const {
     require_positive("active_coils", active_coils);
     require_positive("free_height", free_height);
     require_positive("active_pitch", active_pitch);
+    require_in_closed_range("wire_diameter", wire_diameter, 0.0, kMaxWireDiameter, " m", "plausible coil springs");
+    require_in_closed_range("mean_diameter", mean_diameter, 0.0, kMaxMeanDiameter, " m", "plausible coil springs");
+    require_in_closed_range("total_coils", total_coils, kMinActiveCoils, kMaxCoils, "", "plausible coil springs");
+    require_in_closed_range("active_coils", active_coils, kMinActiveCoils, kMaxCoils, "",
+                            "at least one active turn: less is not a coil spring and cannot be meshed");
+    // Pitch angle at most 45 degrees (p <= pi D) in every zone: steeper is no longer a coil
+    // spring, and the chain and classical figures assume a small helix angle.
+    if (active_pitch > kPi * mean_diameter)
+        throw InvalidParameter("active_pitch", "must be <= pi * mean_diameter = " + fmt(kPi * mean_diameter) +
+                                                   " m (pitch angle at most 45 degrees), got " + fmt(active_pitch));
     if (active_coils > total_coils)
         throw InvalidParameter("active_coils", "must be <= total_coils (" + fmt(total_coils) + "), got " +
                                                    fmt(active_coils));
@@ -107,6 +141,13 @@ void SpringSpec::validate() const {
                                                   "comes out negative (" + fmt(end_pitch()) + " m/turn); need "
                                                   "free_height >= " +
                                                       fmt(wire_diameter + active_coils * active_pitch) + " m");
+        if (end_pitch() > kPi * mean_diameter)
+            throw InvalidParameter("free_height", "too large: the end pitch (free_height - d - n_a p_a)/(n_t - n_a) = " +
+                                                  fmt(end_pitch()) + " m/turn exceeds pi * mean_diameter = " +
+                                                  fmt(kPi * mean_diameter) + " m (pitch angle at most 45 degrees); "
+                                                  "need free_height <= " +
+                                                  fmt(wire_diameter + active_coils * active_pitch +
+                                                      2.0 * end_coils() * kPi * mean_diameter) + " m");
         // Coils must clear each other all along the wire, end zones included.
         Centerline line(*this, Centerline::Unchecked{});
         const double rise = line.min_rise_per_turn();

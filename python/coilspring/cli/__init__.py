@@ -170,6 +170,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Exit codes (docs/reliability.md): 0 done, 2 bad input or a failed computation, 130 interrupted.
+EXIT_ERROR, EXIT_INTERRUPTED = 2, 130
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     debug = "--debug" in (sys.argv[1:] if argv is None else argv)
@@ -178,12 +182,29 @@ def main(argv=None) -> int:
         return args.func(args)
     except UsageError as err:
         print(f"coilspring: error: {err} (see coilspring --help)", file=sys.stderr)
-        return 2
-    except (ValueError, OSError, *CoilspringError) as err:
+        return EXIT_ERROR
+    except KeyboardInterrupt:  # Ctrl-C in Python work, or coilspring.Cancelled from C++ work
+        if debug:
+            raise
+        print("coilspring: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except MemoryError as err:
+        if debug:
+            raise
+        print(f"coilspring: error: out of memory{': ' + str(err) if str(err) else ''}; use a coarser --mesh "
+              "or a shorter/slower sweep (docs/reliability.md)", file=sys.stderr)
+        return EXIT_ERROR
+    except OSError as err:
+        if debug:
+            raise
+        where = err.filename if err.filename is not None else ""
+        print(f"coilspring: error: {where + ': ' if where else ''}{err.strerror or err}", file=sys.stderr)
+        return EXIT_ERROR
+    except (ValueError, *CoilspringError) as err:
         if debug:
             raise
         print(f"coilspring: error: {err}", file=sys.stderr)
-        return 2
+        return EXIT_ERROR
 
 
 if __name__ == "__main__":

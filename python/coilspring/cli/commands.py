@@ -2,16 +2,19 @@
 from __future__ import annotations
 
 import json
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
 
+from coilspring import _core
 from coilspring.models import registry
 from coilspring.classical import figure_rows, format_table, spec_rows
 from coilspring.errors import InvalidParameterError
 from coilspring.presets import PRESETS, by_name
 from coilspring.cli.progressbar import step
-from coilspring.spec import load_spec
+from coilspring.spec import load_spec, path_safe_name
 
 
 def resolve_spec(text):
@@ -23,27 +26,90 @@ def resolve_spec(text):
     return load_spec(text)
 
 
+#: Most frequencies one command evaluates.
+MAX_FREQUENCIES = 100_000
+
+
 def parse_frequencies(text, option="--frequencies"):
     """'1:200:0.5' (inclusive range) or '10,20,65' -> array of Hz > 0."""
     try:
         if ":" in text:
             start, stop, inc = (float(v) for v in text.split(":"))
-            if not inc > 0 or stop < start:
+            if not inc > 0 or stop < start or not np.all(np.isfinite([start, stop, inc])):
                 raise ValueError
+            if not (stop - start) / inc < MAX_FREQUENCIES:  # before allocating (issue 20)
+                raise OverflowError
             freqs = np.arange(start, stop + 0.5 * inc, inc)
         else:
             freqs = np.array([float(v) for v in text.split(",") if v.strip()])
+    except OverflowError:
+        raise InvalidParameterError(f"{option}: {text!r} gives more than {MAX_FREQUENCIES} frequencies; "
+                                    "use a larger step") from None
     except ValueError:
         raise InvalidParameterError(f"{option}: expected start:stop:step with step > 0 or a comma list, got {text!r}") from None
+    if freqs.size > MAX_FREQUENCIES:
+        raise InvalidParameterError(f"{option}: more than {MAX_FREQUENCIES} frequencies")
     if freqs.size == 0 or not np.all(np.isfinite(freqs)) or np.any(freqs <= 0):
         raise InvalidParameterError(f"{option}: frequencies must be finite and > 0 Hz, got {text!r}")
     return freqs
+
+
+#: Most modes the CLI asks for (the solid model's shift-invert Lanczos grows with the count).
+MAX_MODE_COUNT = 500
 
 
 def _positive(option, value):
     if not (np.isfinite(value) and value > 0):
         raise InvalidParameterError(f"{option}: must be a number > 0, got {value!r}")
     return value
+
+
+def check_out_dir(option, path) -> Path:
+    """An output folder that can be made: checked before any computation (issue 20)."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InvalidParameterError(f"{option}: {str(path)!r} exists and is not a folder")
+    parent = path
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise InvalidParameterError(f"{option}: cannot create or write {str(path)!r} ({str(parent)!r} is not writable)")
+    return path
+
+
+def check_out_file(option, path) -> Path:
+    """An output file whose folder exists and is writable, checked before any computation."""
+    path = Path(path)
+    if path.is_dir():
+        raise InvalidParameterError(f"{option}: {str(path)!r} is a folder; give a file name")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InvalidParameterError(f"{option}: the folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise InvalidParameterError(f"{option}: cannot write {str(path)!r} (permission denied)")
+    return path
+
+
+def parse_band(text):
+    """'F0:F1' with 0 < F0 < F1 (Hz)."""
+    parts = text.split(":")
+    try:
+        lo, hi = (float(v) for v in parts)
+    except ValueError:
+        raise InvalidParameterError(f"--band: expected F0:F1 in Hz, got {text!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
+        raise InvalidParameterError(f"--band: need 0 <= F0 < F1 (finite, Hz), got {text!r}")
+    return lo, hi
+
+
+def _require_sweep_memory(option, duration, sample_rate):
+    """Refuses a sweep whose time series cannot fit, before any model is built (issue 20): time,
+    frequency, displacement and two forces per sample, plus the estimator's complex spectra
+    (about 6 more columns of 16 bytes)."""
+    samples = duration * sample_rate + 1
+    _core.require_memory(option, samples * 8.0 * (2 + 4 + 12),
+                         f"the sweep's time series ({samples:.4g} samples = duration x sample rate)",
+                         f"lower {option}" + (" or --sample-rate" if option == "--duration" else ""))
 
 
 def _print_spec(spec):
@@ -91,8 +157,11 @@ def report(args) -> int:
     spec = resolve_spec(args.spec)
     models = registry.parse_model_list(args.models)
     _positive("--sweep-duration", args.sweep_duration)
+    if not args.no_sweep:
+        _require_sweep_memory("--sweep-duration", args.sweep_duration, SweepSettings().sample_rate)
+    # The spring's name is made safe for a path: '../x' must not write outside (issue 20).
+    out = check_out_dir("--out", args.out or f"coilspring-report-{path_safe_name(spec.name)}")
     _print_spec(spec)
-    out = Path(args.out or f"coilspring-report-{spec.name}")
     print(f"\nModels: {', '.join(models)} (mesh level {args.mesh}); writing {out}/")
     result = build_report(spec, out, models=models, mesh=args.mesh, quiet=args.quiet,
                           sweep=SweepSettings(duration=args.sweep_duration), simulate=not args.no_sweep)
@@ -107,6 +176,14 @@ def report(args) -> int:
     for name, verb, message in problems:
         print(f"Problem: {name} {verb}: {message}")
     print(f"\nReport: {out / 'index.html'} ({result.seconds:.1f} s)")
+    # A report with failed steps is written, but the exit code says it is incomplete (issue 20).
+    out_of_memory = [s.name for s in result.sections if not s.available and
+                     ("InsufficientMemoryError" in s.unavailable_reason or "MemoryError" in s.unavailable_reason)]
+    if problems or out_of_memory:
+        print(f"coilspring: error: the report is incomplete ({len(problems)} failed step(s)"
+              + (f"; too big for the memory here: {', '.join(out_of_memory)}" if out_of_memory else "")
+              + "); see the Problem lines above", file=sys.stderr)
+        return 2
     return 0
 
 
@@ -114,10 +191,13 @@ def report(args) -> int:
 
 def modes(args) -> int:
     spec = resolve_spec(args.spec)
-    if args.count < 1:
-        raise InvalidParameterError(f"--count: must be >= 1, got {args.count}")
+    if not 1 <= args.count <= MAX_MODE_COUNT:
+        raise InvalidParameterError(f"--count: must be >= 1 and <= {MAX_MODE_COUNT}, got {args.count}")
+    names = registry.parse_model_list(args.models)
+    if args.csv:
+        check_out_file("--csv", args.csv)
     rows = []
-    for name, model in _built_models(registry.parse_model_list(args.models), spec, args):
+    for name, model in _built_models(names, spec, args):
         with step(f"{name} modes", enabled=not args.quiet) as bar:
             m = registry.MODELS[name].modes(model, args.count, bar)
         rows += [(name, i + 1, float(f), l) for i, (f, l) in enumerate(zip(m.frequencies[: args.count], m.labels))]
@@ -133,7 +213,10 @@ def modes(args) -> int:
 def stiffness(args) -> int:
     spec = resolve_spec(args.spec)
     freqs = None if args.frequencies is None else parse_frequencies(args.frequencies)
-    built = _built_models(registry.parse_model_list(args.models), spec, args)
+    names = registry.parse_model_list(args.models)
+    if args.csv:
+        check_out_file("--csv", args.csv)
+    built = _built_models(names, spec, args)
     print(f"\nStatic stiffness of '{spec.name}'")
     statics = {}
     for name, model in built:
@@ -170,6 +253,12 @@ def sweep(args) -> int:
         raise InvalidParameterError(f"--f-end: must exceed --f-start ({args.f_start:g} Hz), got {args.f_end:g}")
     if args.sample_rate < 4 * args.f_end:
         raise InvalidParameterError(f"--sample-rate: must be at least 4 x --f-end = {4 * args.f_end:g} Hz")
+    # The output size is known now: refuse it before building anything (issue 20). 2 columns
+    # of time and frequency, displacement and two forces per sample, plus the estimator's
+    # complex spectra (about 6 more columns of 16 bytes).
+    _require_sweep_memory("--duration", args.duration, args.sample_rate)
+    if args.out:
+        check_out_file("--out", args.out)
     settings = SweepSettings(args.f_start, args.f_end, args.duration, args.amplitude * 1e-3, args.sample_rate)
     fn = _verb(args.model, "simulate")
     model = _build(args.model, spec, args)
@@ -196,6 +285,8 @@ def stress(args) -> int:
     spec = resolve_spec(args.spec)
     freqs = parse_frequencies(args.frequencies)
     fn = _verb(args.model, "harmonic")
+    if args.csv:
+        check_out_file("--csv", args.csv)
     model = _build(args.model, spec, args)
     with step(f"{args.model} harmonic", enabled=not args.quiet) as bar:
         h = fn(model, freqs, bar)
@@ -218,11 +309,11 @@ def stress(args) -> int:
 
 def export(args) -> int:
     spec = resolve_spec(args.spec)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     entry = registry.MODELS[args.model]
     if entry.export_vtu is None and entry.save is None:
         raise InvalidParameterError(f"--model: the {args.model} model has nothing to export (no export_vtu or save)")
+    out = check_out_dir("--out", args.out)
+    out.mkdir(parents=True, exist_ok=True)
     model = _build(args.model, spec, args)
     written = []
     if entry.export_vtu is not None:
@@ -251,16 +342,16 @@ def rosette(args) -> int:
         print(f"sigma = E eps = {single_gauge_stress(args.single * 1e-6, E) * 1e-6:.3f} MPa")
         return 0
     if args.csv:
-        from coilspring.workbench.measured import _column, _column_index, _read_table
+        from coilspring.workbench.measured import read_csv_columns
 
-        path = Path(args.csv)
-        header, rows, lines = _read_table(path, ",")
+        if args.out:
+            check_out_file("--out", args.out)
+
         cols = [c.strip() for c in args.columns.split(",")]
         if len(cols) != 3:
             raise InvalidParameterError(f"--columns: give three columns (0, 45, 90 degrees), got {args.columns!r}")
-        width = max(len(r) for r in rows) if rows else 0
-        strains = [_column(path, f"column {c}", _column_index("--columns", c, header, width), rows, lines) * 1e-6
-                   for c in cols]
+        values, _, _ = read_csv_columns(Path(args.csv), [(f"column {c}", c, "--columns") for c in cols])
+        strains = [values[f"column {c}"] * 1e-6 for c in cols]
         r = rosette_stress(*strains, E, nu)
         print(f"{len(r.sigma_1)} samples: von Mises max {r.von_mises.max() * 1e-6:.3f} MPa, "
               f"sigma_1 max {r.sigma_1.max() * 1e-6:.3f} MPa, sigma_2 min {r.sigma_2.min() * 1e-6:.3f} MPa")
@@ -287,12 +378,30 @@ def compare(args) -> int:
     from coilspring.workbench.measured import excited_band, load_sweep_csv, measured_stiffness
 
     spec = resolve_spec(args.spec)
+    # Every option is checked before the file is read or a model built (issue 20).
+    models = registry.parse_model_list(args.models)
+    band = parse_band(args.band) if args.band else None
+    if not (np.isfinite(args.min_coherence) and 0 <= args.min_coherence < 1):
+        raise InvalidParameterError(f"--min-coherence: must be in [0, 1), got {args.min_coherence!r}")
+    if args.segment is not None:
+        _positive("--segment", args.segment)
+    if args.static_stiffness is not None:
+        _positive("--static-stiffness", args.static_stiffness)
+    if args.out:
+        check_out_dir("--out", args.out)
     stress_cols = [c.strip() for c in args.stress_columns.split(",") if c.strip()]
+    path = Path(args.measured)
+    if not args.quiet and path.is_file() and path.stat().st_size > 10 * 2 ** 20:
+        # A large file takes seconds: say what is happening (stderr, like the progress bars).
+        print(f"  reading {path.name} ({path.stat().st_size / 2 ** 20:.0f} MiB)", file=sys.stderr, flush=True)
     sweep = load_sweep_csv(args.measured, args.time_column, args.displacement_column, args.force_column,
                            args.time_unit, args.displacement_unit, args.force_unit, stress_cols, args.stress_unit,
                            delimiter=args.delimiter)
-    if args.band:
-        lo, hi = parse_frequencies(args.band.replace(":", ","), "--band")[[0, -1]]
+    if args.segment is not None and args.segment >= float(sweep.t[-1] - sweep.t[0]):
+        raise InvalidParameterError(f"--segment: must be shorter than the record "
+                                    f"({float(sweep.t[-1] - sweep.t[0]):g} s), got {args.segment:g}")
+    if band:
+        lo, hi = band
     else:
         lo, hi = excited_band(sweep.t, sweep.displacement)
     est = measured_stiffness(sweep, method=args.method, segment_duration=args.segment)
@@ -307,15 +416,18 @@ def compare(args) -> int:
     k_static = args.static_stiffness or measured_static_stiffness(f_meas, k_meas)
     print(f"Measured: {Path(args.measured).name}, {len(sweep.t)} samples, {f_meas.min():.2f}-{f_meas.max():.2f} Hz "
           f"used ({est.method}" + (f", {est.averages} averages" if est.averages else "") + f"); static {k_static * 1e-3:.2f} N/mm")
+    duration = float(sweep.t[-1] - sweep.t[0])
+    resolution = {"spectral-ratio": 1.0 / duration, "welch": 1.0 / (args.segment or 0.25 * duration)}.get(args.method)
     comparisons = []
     model_f = np.unique(np.concatenate([np.linspace(f_meas.min(), f_meas.max(), 400), f_meas]))
-    for name, model in _built_models(registry.parse_model_list(args.models), spec, args):
+    for name, model in _built_models(models, spec, args):
         with step(f"{name} harmonic", enabled=not args.quiet) as bar:
             h = _verb(name, "harmonic")(model, model_f, bar)
         h.point_names = getattr(model, "point_names", None)  # for the stress comparison
         k_model = h.transfer if args.force == "transfer" else h.point
         static = float(_verb(name, "static_stiffness")(model, None))
-        comparisons.append((compare_stiffness(f_meas, k_meas, k_static, name, static, h.frequencies, k_model), h))
+        comparisons.append((compare_stiffness(f_meas, k_meas, k_static, name, static, h.frequencies, k_model,
+                                              resolution=resolution), h))
     print(f"\n  {'model':<10} {'static N/mm':>12} {'error':>8} {'peak Hz':>9} {'error':>8} {'peak N/mm':>11} {'error':>8} {'rms |K| err':>11}")
     pct = lambda v: "    -" if v is None else f"{v:+8.2%}"
     num = lambda v, s, fmt: "-" if v is None else format(v * s, fmt)
@@ -323,6 +435,9 @@ def compare(args) -> int:
         print(f"  {c.model:<10} {c.static_stiffness * 1e-3:>12.2f} {pct(c.static_error)} "
               f"{num(c.peak_frequency, 1, '9.2f'):>9} {pct(c.peak_frequency_error)} "
               f"{num(c.peak_magnitude, 1e-3, '11.1f'):>11} {pct(c.peak_magnitude_error)} {c.rms_magnitude_error:>11.2%}")
+    for c, _ in comparisons:
+        if c.note:
+            print(f"  warning: {c.model}: {c.note}", file=sys.stderr)
     stress_rows = _compare_stress(sweep, keep_band=(f_meas.min(), f_meas.max()), comparisons=comparisons, args=args)
     if args.out:
         _write_comparison(Path(args.out), est, f_meas, k_meas, k_static, comparisons, sweep, args, stress_rows)
@@ -388,10 +503,12 @@ def _write_comparison(out, est, f_meas, k_meas, k_static, comparisons, sweep, ar
     for name, e in stresses.items():
         _columns_csv(out / f"measured_stress_{name}.csv", {"frequency_hz": e.frequencies,
                                                            "stress_Pa_per_m_abs": np.abs(e.stiffness)})
-    (out / "comparison.json").write_text(json.dumps({
+    from coilspring.spec import atomic_write_bytes
+
+    atomic_write_bytes(out / "comparison.json", (json.dumps({
         "measured": str(args.measured), "method": est.method, "averages": est.averages,
         "measured_static_stiffness_N_per_m": k_static, "force": args.force,
-        "models": [c.as_dict() for c, _ in comparisons], "stress": list(stress_rows)}, indent=2) + "\n")
+        "models": [c.as_dict() for c, _ in comparisons], "stress": list(stress_rows)}, indent=2) + "\n").encode())
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -403,5 +520,5 @@ def _write_comparison(out, est, f_meas, k_meas, k_static, comparisons, sweep, ar
     ax.set_ylabel("|K| [N/mm]")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    (out / "comparison.png").write_bytes(plots.png(fig))
+    atomic_write_bytes(out / "comparison.png", plots.png(fig))
     print(f"wrote {out}/ (comparison.json, comparison.png, CSV)")

@@ -38,6 +38,11 @@ def _choice_or_number(name, value, choices):
     return float(value)
 
 
+#: Most masses (issue 20): the build costs about n^3 (3 s at 1000 masses, minutes at 5000), and
+#: 1000 masses resolve the surge modes far beyond what any bench sees (docs/chain.md).
+MAX_MASSES = 1000
+
+
 class ChainModel:
     """N lumped masses on the axis, k_i = (N-1) K_s, m_i = M_s / N, end masses on the seats.
 
@@ -56,7 +61,10 @@ class ChainModel:
         if not isinstance(spec, SpringSpec):
             raise InvalidParameterError(f"spec: must be a coilspring.SpringSpec, got {type(spec).__name__}")
         if isinstance(n_masses, bool) or not isinstance(n_masses, (int, np.integer)):
-            raise InvalidParameterError(f"n_masses: must be an integer in 3..5000, got {n_masses!r}")
+            raise InvalidParameterError(f"n_masses: must be an integer in 3..{MAX_MASSES}, got {n_masses!r}")
+        if not 3 <= n_masses <= MAX_MASSES:  # checked here too, before any work (issue 20)
+            raise InvalidParameterError(f"n_masses: must be an integer in 3..{MAX_MASSES} (the build cost grows as "
+                                        f"n^3: about 3 s at 1000 masses), got {n_masses!r}")
         self.spec = spec
         figures = classical_figures(spec)
         rate = _choice_or_number("rate", rate, ("textbook", "corrected"))

@@ -434,7 +434,9 @@ class FlexibleModel:
         labels = [MASTER_DOFS[j] for j in self.kept_master_dofs] + \
                  [f"node{n}_{c}" for n in self.extra_nodes for c in ("ux", "uy", "uz")] + \
                  [f"mode{j + 1}" for j in range(len(self.frequencies))]
-        np.savez(path, format=np.array(FILE_FORMAT), spec_json=np.array(json.dumps(self.spec.to_dict())),
+        from coilspring.models.flexible_file import write_model_file
+
+        write_model_file(path, dict(format=np.array(FILE_FORMAT), spec_json=np.array(json.dumps(self.spec.to_dict())),
                  mass=self.mass, stiffness=self.stiffness, damping=self.damping_matrix(),
                  modal_ratios=self.modal_ratios, loss_factor=np.array(self.loss_factor), fmax=np.array(self.fmax),
                  frequencies_hz=self.frequencies, interface_master_dofs=self.kept_master_dofs,
@@ -445,7 +447,7 @@ class FlexibleModel:
                  point_coils=np.array([p.coils for p in self.points], dtype=float),
                  point_angles=np.array([p.angle for p in self.points], dtype=float),
                  point_nodes=self.point_nodes, point_stress_modes=self.point_stress_modes,
-                 mesh_nodes=self.mesh_nodes, mesh_elements=self.mesh_elements)
+                 mesh_nodes=self.mesh_nodes, mesh_elements=self.mesh_elements))  # temp + rename (issue 20)
         return path
 
     @classmethod
@@ -453,14 +455,11 @@ class FlexibleModel:
         """Reads a file written by :meth:`save`; every array comes back bit-identical. The
         loaded model offers harmonic, simulate, stress, modes and save (not the checks
         against the solid model, nor new points or contact pairs)."""
-        from coilspring.spec import SpringSpec
+        from coilspring.models.flexible_file import read_model_file
 
-        with np.load(Path(path), allow_pickle=False) as z:
-            if "format" not in z or str(z["format"]) != FILE_FORMAT:
-                raise InvalidParameterError(f"path: not a {FILE_FORMAT} file")
-            d = {k: z[k] for k in z.files}
+        d = read_model_file(path, FILE_FORMAT)  # every array checked; errors say which (issue 20)
         m = cls(None)
-        m.spec = SpringSpec.from_dict(json.loads(str(d["spec_json"])))
+        m.spec = d.pop("spec")
         m.mass, m.stiffness = d["mass"], d["stiffness"]
         m.modal_ratios, m.loss_factor, m.fmax = d["modal_ratios"], float(d["loss_factor"]), float(d["fmax"])
         m.frequencies = d["frequencies_hz"]

@@ -40,8 +40,10 @@ class MeshOptions:
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                 raise InvalidParameterError(f"{name}: must be an integer, got {value!r}")
             setattr(o, name, int(value))
-        o.outer_ring_fraction = float(self.outer_ring_fraction)
-        o.element_size = 0.0 if self.element_size is None else float(self.element_size)
+        from coilspring.spec import _as_float  # a number, not a bool or text (issue 20)
+
+        o.outer_ring_fraction = _as_float("outer_ring_fraction", self.outer_ring_fraction)
+        o.element_size = 0.0 if self.element_size is None else _as_float("element_size", self.element_size)
         o.validate()
         return o
 

@@ -17,6 +17,7 @@ from coilspring.classical import FIGURE_ROWS, classical_figures, spec_rows
 from coilspring.report import plots
 from coilspring.report.compute import MODE_COUNT, ModelSection, SweepSettings, compute_section
 from coilspring.report.html import Page
+from coilspring.spec import atomic_path, atomic_write_bytes
 
 
 @dataclass
@@ -29,7 +30,8 @@ class ReportResult:
 
 
 def write_csv(path: Path, header, rows):
-    with open(path, "w", newline="") as fh:
+    """Through a temporary file and a rename: a killed run never leaves half a table (issue 20)."""
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)
         for row in rows:
@@ -64,8 +66,8 @@ def build_report(spec, out_dir, models=registry.MODEL_NAMES, mesh: str = "defaul
     _write_all(page, spec, sections, reference, mesh, sweep, out, result)
     result.seconds = time.perf_counter() - start
     page.p(f"Report written in {result.seconds:.1f} s (mesh level '{mesh}').", "note")
-    (out / "index.html").write_text(page.render())
     _summary(out, spec, sections, reference, mesh, result)
+    atomic_write_bytes(out / "index.html", page.render().encode("utf-8"))  # last: its presence means complete
     result.files = sorted(p.name for p in out.iterdir())
     return result
 
@@ -82,7 +84,7 @@ def _write_all(page, spec, sections, reference, mesh, sweep, out, result):
 
     # Spring definition and classical figures
     page.h(2, "Spring definition and classical figures")
-    (out / "spec.json").write_text(json.dumps(spec.to_dict(), indent=2) + "\n")
+    atomic_write_bytes(out / "spec.json", (json.dumps(spec.to_dict(), indent=2) + "\n").encode("utf-8"))
     page.table(["quantity", "value", "unit"], spec_rows(spec), "spec.json")
     figures = classical_figures(spec)
     rows = [(label, f"{getattr(figures, n) * scale:.4g}", unit) for n, label, scale, unit in FIGURE_ROWS]
@@ -246,4 +248,4 @@ def _summary(out, spec, sections, reference, mesh, result):
             } for s in sections
         },
     }
-    (out / "report.json").write_text(json.dumps(data, indent=2, default=_jsonable) + "\n")
+    atomic_write_bytes(out / "report.json", (json.dumps(data, indent=2, default=_jsonable) + "\n").encode("utf-8"))

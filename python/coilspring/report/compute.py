@@ -16,7 +16,7 @@ from typing import Dict, List, Optional
 import numpy as np
 
 from coilspring.models import registry
-from coilspring.errors import Cancelled, InvalidParameterError
+from coilspring.errors import Cancelled, InsufficientMemoryError, InvalidParameterError
 from coilspring.cli.progressbar import step
 
 #: Constrained modes listed per model (the issue asks for 8 at least).
@@ -87,6 +87,8 @@ def _run(section: ModelSection, verb: str, quiet: bool, *args):
         raise
     except NotImplementedError as err:
         section.notes[verb] = f"not implemented: {err}"
+    except InsufficientMemoryError as err:  # too big for this machine: a problem, not a missing verb
+        section.problems[verb] = f"{type(err).__name__}: {err}"
     except InvalidParameterError as err:
         # The report's inputs are valid by construction: a refusal means the model does not
         # offer this verb in this form (the wave model has no time domain, say). Shown as a note.

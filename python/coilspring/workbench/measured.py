@@ -58,23 +58,104 @@ def unit_factor(quantity: str, unit: str) -> float:
     return table[unit]
 
 
-def _read_table(path: Path, delimiter: str):
+def _data_lines(f, numbers: list):
+    """The file's data lines (not blank, not '#' comments), streamed; ``numbers[0]`` is the
+    1-based line number of the line last yielded."""
+    for n, line in enumerate(f, start=1):
+        stripped = line.strip()
+        if stripped and not stripped.startswith("#"):
+            numbers[0] = n
+            yield line
+
+
+def _check_delimiter(delimiter) -> str:
+    if not isinstance(delimiter, str) or len(delimiter) != 1 or delimiter in "\r\n\"" or delimiter.isalnum():
+        raise InvalidParameterError(f"delimiter: must be one character other than a letter, digit, quote or "
+                                    f"line break, got {delimiter!r}")
+    return delimiter
+
+
+def _open_text(path: Path):
+    if path.is_dir():
+        raise InvalidParameterError(f"file: {str(path)!r} is a directory, not a CSV file")
     try:
-        text = path.read_text()
+        return open(path, newline="", encoding="utf-8", errors="strict")
     except OSError as err:
         raise InvalidParameterError(f"file: cannot read {path}: {err.strerror}") from None
-    lines = [(n + 1, line) for n, line in enumerate(text.splitlines())
-             if line.strip() and not line.lstrip().startswith("#")]
-    if not lines:
-        raise InvalidParameterError(f"file: {path} holds no data")
-    rows = list(csv.reader([line for _, line in lines], delimiter=delimiter))
-    header = None
+
+
+def _read_columns(path: Path, delimiter: str, wanted):
+    """Streams the CSV and keeps only the columns asked for, as float64 (8 bytes a value, so a
+    file of a few hundred MB needs about its own size in memory, not 17 times it: issue 20).
+
+    wanted: [(label, column, option)]; column is a header name or a 0-based index, option names
+    it in errors. Returns (header, {label: values}, {label: column index}). Non-numbers raise at once, naming the
+    line; empty or non-finite values are NaN here and reported by the caller."""
+    from array import array
+
+    _check_delimiter(delimiter)
+    numbers = [0]
     try:
-        [float(v) for v in rows[0] if v.strip()]
-    except ValueError:
-        header = [h.strip() for h in rows[0]]
-        rows, lines = rows[1:], lines[1:]
-    return header, rows, [n for n, _ in lines]
+        f = _open_text(path)
+        with f:
+            reader = csv.reader(_data_lines(f, numbers), delimiter=delimiter)
+            first = next(reader, None)
+            if first is None:
+                raise InvalidParameterError(f"file: {path} holds no data")
+            header = None
+            try:
+                [float(v) for v in first if v.strip()]
+            except ValueError:
+                header = [h.strip() for h in first]
+            width = len(first)
+            indices = [(label, _column_index(option, column, header, width)) for label, column, option in wanted]
+            _require_memory(path, len(indices), width)
+            values = {label: array("d") for label, _ in indices}
+            rows = [first] if header is None else []
+            for row in _chain(rows, reader):
+                for label, i in indices:
+                    text = row[i] if i < len(row) else ""
+                    if not text.strip():
+                        values[label].append(np.nan)
+                        continue
+                    try:
+                        values[label].append(float(text))
+                    except ValueError:
+                        raise InvalidParameterError(
+                            f"{label}: line {numbers[0]} of {path.name}: {text!r} is not a number") from None
+    except UnicodeDecodeError as err:
+        raise InvalidParameterError(f"file: {path.name} is not UTF-8 text (line {numbers[0] + 1}: {err.reason})") from None
+    except csv.Error as err:
+        raise InvalidParameterError(f"file: line {numbers[0]} of {path.name} is not valid CSV ({err})") from None
+    return header, {label: np.frombuffer(v, dtype=float) if len(v) else np.empty(0) for label, v in values.items()}, \
+        dict(indices)
+
+
+def _chain(first_rows, reader):
+    yield from first_rows
+    yield from reader
+
+
+def _require_memory(path: Path, kept: int, width: int) -> None:
+    """Refuses a file whose kept columns would not fit in memory (estimate: at least 2 bytes of
+    text per value, 8 bytes of float each, twice for the unit scaling)."""
+    from coilspring import _core
+
+    size = path.stat().st_size
+    _core.require_memory("measured", 16.0 * size / 2.0 * kept / max(width, 1),
+                         f"reading {path.name} ({size / 2**20:.0f} MiB)",
+                         "split the record or resample it to a lower rate")
+
+
+def _line_of_row(path: Path, row: int, has_header: bool) -> int:
+    """The 1-based line number of data row ``row`` (0-based, after the header): found again by
+    re-reading, so that the reader need not keep a line number per sample."""
+    numbers = [0]
+    with open(path, newline="", encoding="utf-8") as f:
+        for k, _ in enumerate(_data_lines(f, numbers)):
+            if k == row + (1 if has_header else 0):
+                return numbers[0]
+    return numbers[0]
 
 
 def _column_index(name: str, column: Column, header, width: int) -> int:
@@ -90,19 +171,26 @@ def _column_index(name: str, column: Column, header, width: int) -> int:
     return header.index(column)
 
 
-def _column(path, name, index, rows, line_numbers) -> np.ndarray:
-    values = np.empty(len(rows))
-    for k, row in enumerate(rows):
-        try:
-            values[k] = float(row[index]) if index < len(row) and row[index].strip() else np.nan
-        except ValueError:
-            raise InvalidParameterError(
-                f"{name}: line {line_numbers[k]} of {path.name}: {row[index]!r} is not a number") from None
+def _check_finite(path, name, values, has_header) -> np.ndarray:
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size:
         raise InvalidParameterError(
-            f"{name}: {bad.size} missing or non-finite value(s) (NaN) in {path.name}, first on line {line_numbers[bad[0]]}")
+            f"{name}: {bad.size} missing or non-finite value(s) (NaN) in {path.name}, "
+            f"first on line {_line_of_row(path, int(bad[0]), has_header)}")
     return values
+
+
+def read_csv_columns(path, wanted, delimiter: str = ",", min_samples: int = 1):
+    """Float columns of a CSV file, streamed; NaN, empty and non-numeric values are rejected
+    naming the line. wanted: [(label, column, option name for errors)]. Returns
+    ({label: values}, header or None, {label: column index}). Used for measured sweeps and
+    rosette strain files."""
+    path = Path(path)
+    header, values, indices = _read_columns(path, delimiter, wanted)
+    count = len(next(iter(values.values()))) if values else 0
+    if count < min_samples:
+        raise InvalidParameterError(f"file: {path.name} holds {count} samples; at least {min_samples} are needed")
+    return {name: _check_finite(path, name, v, header is not None) for name, v in values.items()}, header, indices
 
 
 def load_sweep_csv(path, time_column: Column = "time", displacement_column: Column = "displacement",
@@ -114,27 +202,21 @@ def load_sweep_csv(path, time_column: Column = "time", displacement_column: Colu
     path = Path(path)
     scales = (unit_factor("time", time_unit), unit_factor("displacement", displacement_unit),
               unit_factor("force", force_unit), unit_factor("stress", stress_unit))
-    header, rows, line_numbers = _read_table(path, delimiter)
-    if len(rows) < min_samples:
-        raise InvalidParameterError(
-            f"file: {path.name} holds {len(rows)} samples; at least {min_samples} are needed")
-    width = max(len(r) for r in rows)
-    signals = {}
-    for name, column, scale in (("time", time_column, scales[0]),
-                                ("displacement", displacement_column, scales[1]),
-                                ("force", force_column, scales[2])):
-        signals[name] = scale * _column(path, name, _column_index(name, column, header, width), rows, line_numbers)
+    stress_columns = list(stress_columns)
+    wanted = [("time", time_column, "time"), ("displacement", displacement_column, "displacement"),
+              ("force", force_column, "force")] + [(f"stress {k}", c, "stress") for k, c in enumerate(stress_columns)]
+    values, header, indices = read_csv_columns(path, wanted, delimiter, min_samples)
+    signals = {name: scale * values[name] for name, scale in zip(("time", "displacement", "force"), scales[:3])}
     stress = {}
-    for column in stress_columns:
-        i = _column_index("stress", column, header, width)
-        label = header[i] if header else f"column {i}"
-        stress[label] = scales[3] * _column(path, f"stress {label}", i, rows, line_numbers)
+    for k in range(len(stress_columns)):
+        i = indices[f"stress {k}"]
+        stress[header[i] if header else f"column {i}"] = scales[3] * values[f"stress {k}"]
     t = signals["time"]
     steps = np.diff(t)
     bad = np.flatnonzero(steps <= 0)
     if bad.size:
         raise InvalidParameterError(
-            f"time: must increase strictly; line {line_numbers[bad[0] + 1]} of {path.name} "
+            f"time: must increase strictly; line {_line_of_row(path, int(bad[0]) + 1, header is not None)} of {path.name} "
             f"(t = {t[bad[0] + 1]:.9g} s) is not after the line before (t = {t[bad[0]]:.9g} s)")
     return MeasuredSweep(t=t, displacement=signals["displacement"], force=signals["force"],
                          stress=stress, source=str(path))
@@ -146,7 +228,10 @@ def save_sweep_csv(path, sweep: MeasuredSweep, displacement_unit: str = "m", for
     data = np.column_stack([sweep.t, sweep.displacement / sx, sweep.force / sf]
                            + [v / 1e6 for v in sweep.stress.values()])
     header = ",".join(["time", "displacement", "force", *sweep.stress])
-    np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.10g")
+    from coilspring.spec import atomic_path
+
+    with atomic_path(path) as tmp:  # temp + rename (issue 20)
+        np.savetxt(tmp, data, delimiter=",", header=header, comments="", fmt="%.10g")
 
 
 def sweep_frequency_from_signal(t: np.ndarray, x: np.ndarray, degree: int = 7) -> np.ndarray:

@@ -37,9 +37,11 @@ Eigen::MatrixXd element_matrix(Eigen::Index N, double v) {
 
 ChainModel::ChainModel(const SpringSpec& spec, const ChainOptions& o) {
     const ClassicalFigures fig = classical_figures(spec);  // validates the spec
-    if (o.n_masses < 3 || o.n_masses > 5000)
-        throw InvalidParameter("n_masses", "must be an integer in 3..5000 (at least one free mass), got " +
-                                               std::to_string(o.n_masses));
+    // At most 1000 (issue 20): the build (dense modal basis of the exact integrator) costs about
+    // n^3, 3 s at 1000 masses and minutes at 5000, and runs without a progress report.
+    if (o.n_masses < 3 || o.n_masses > 1000)
+        throw InvalidParameter("n_masses", "must be an integer in 3..1000 (at least one free mass; the build cost "
+                                           "grows as n^3), got " + std::to_string(o.n_masses));
     if (!std::isfinite(o.rate) || o.rate < 0.0) throw InvalidParameter("rate", "must be > 0 N/m (0 = textbook rate)");
     if (!std::isfinite(o.active_mass) || o.active_mass < 0.0)
         throw InvalidParameter("active_mass", "must be > 0 kg (0 = the active coils' mass)");

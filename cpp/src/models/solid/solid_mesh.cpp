@@ -9,6 +9,7 @@
 
 #include "coilspring/spring/centerline.hpp"
 #include "coilspring/common/errors.hpp"
+#include "coilspring/common/memory.hpp"
 #include "coilspring/models/solid/tet10.hpp"
 
 namespace coilspring {
@@ -253,9 +254,19 @@ SolidMesh build_solid_mesh(const SpringSpec& spec, const SolidMeshOptions& optio
     SolidMeshOptions options = options_in;
     if (options.element_size > 0.0) {
         const double h = options.element_size;
-        options.section_divisions = std::max(6, 6 * static_cast<int>(std::ceil(kPi * spec.wire_diameter / (6 * h))));
-        options.segments_per_coil = std::max(3, static_cast<int>(std::ceil(kTwoPi * R / h)));
+        // In double first: a tiny element_size must not overflow the int casts.
+        const double divisions = std::max(6.0, 6.0 * std::ceil(kPi * spec.wire_diameter / (6 * h)));
+        const double segments = std::max(3.0, std::ceil(kTwoPi * R / h));
         options.element_size = 0.0;
+        if (divisions > 600 || segments > 2000) {
+            const double h_min = std::max(kPi * spec.wire_diameter / 600.0, kTwoPi * R / 2000.0);
+            std::ostringstream msg;
+            msg << "too small for this spring: " << h << " m needs section_divisions " << divisions
+                << " (max 600) and segments_per_coil " << segments << " (max 2000); use at least " << h_min << " m";
+            throw InvalidParameter("element_size", msg.str());
+        }
+        options.section_divisions = static_cast<int>(divisions);
+        options.segments_per_coil = static_cast<int>(segments);
         options.validate();
     }
 
@@ -293,6 +304,20 @@ SolidMesh build_solid_mesh(const SpringSpec& spec, const SolidMeshOptions& optio
         return C + y1 * f.normal + y2 * f.binormal;
     };
 
+    // Size check before meshing (issue 20): about 8 TET10 nodes per section vertex and station
+    // (vertices and mid-edge nodes), and per node about 16 kB for the mesh, the assembled K and M
+    // (about 30 neighbour nodes x 9 entries each) and their copies: measured 13.7 kB per node of
+    // address space at the peak of building the paper spring's medium mesh (24 307 nodes).
+    {
+        const double rings = options.section_divisions / 6;
+        const double section_vertices = 1.0 + 3.0 * rings * (rings + 1.0) + 6.0 * rings * options.outer_ring_layers;
+        const double nodes = 8.0 * section_vertices * static_cast<double>(stations.size());
+        require_memory("mesh", 16000.0 * nodes,
+                       "the solid mesh and its matrices (about " + std::to_string(static_cast<long long>(nodes)) +
+                           " nodes)",
+                       "use a coarser mesh: fewer section_divisions or segments_per_coil, or a larger element_size "
+                       "(CLI: --mesh coarse)");
+    }
     const SectionMesh section = disk_section(a, options);
     SolidMesh mesh;
     static_cast<SweptMesh&>(mesh) = sweep_section(section, stations, place);
