@@ -30,7 +30,8 @@ def test_both_seats_free_static_equilibrium_names_the_singular_stiffness():
 def test_both_seats_free_eigen_solve_at_zero_shift_names_the_indefinite_matrix():
     """Shift-invert at sigma = 0 needs K itself factorized: a free-floating K is singular."""
     K, M = free_floating_chain(30)
-    with pytest.raises(SolverError, match="not positive definite|K - sigma M is singular or nearly so.*both seats free"):
+    with pytest.raises(SolverError, match="not positive definite|Lanczos did not converge.*K - sigma M singular or "
+                                          "nearly so.*both seats free"):
         _core.solve_eigen(sp.csc_matrix(K), sp.csc_matrix(M), count=3, shift=0.0)
 
 
@@ -54,10 +55,23 @@ def test_contact_stiffness_zero_is_named():
         simulate_partitioned(system, LinearSweep(amplitude=1e-3, f_start=1.0, f_end=10.0, duration=0.2), top=0, contacts=[contact])
 
 
-def test_failing_lanczos_names_the_eigen_solver():
-    """More modes than the matrix has cannot converge: the error names Lanczos."""
+def test_failing_lanczos_names_the_eigen_solver_and_the_causes():
+    """Only 5 of 40 DOFs carry mass: asking for 6 modes cannot converge (the 6th has no finite
+    frequency). Lanczos returns a spurious pair; the residual check turns it into a SolverError
+    that says Lanczos did not converge and names the likely causes."""
+    n = 40
+    K, _ = free_floating_chain(n)
+    K += np.eye(n) * 1e3
+    M = np.zeros((n, n))
+    M[:5, :5] = np.eye(5)
+    with pytest.raises(SolverError, match=r"Lanczos did not converge to true modes: eigenpair \d+ has residual .*"
+                                          r"massless DOFs"):
+        _core.solve_eigen(sp.csc_matrix(K), sp.csc_matrix(M), count=6)
+
+
+def test_more_modes_than_the_system_has_is_refused_naming_count():
     n = 12
     K, M = free_floating_chain(n)
     K += np.eye(n) * 1e3
-    with pytest.raises((SolverError, InvalidParameterError), match="Lanczos|count"):
+    with pytest.raises(InvalidParameterError, match=r"count: must be <= 10"):
         _core.solve_eigen(sp.csc_matrix(K), sp.csc_matrix(M), count=n + 5)

@@ -5,6 +5,8 @@
 #include <Spectra/SymGEigsShiftSolver.h>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <optional>
 #include <string>
 
@@ -132,12 +134,16 @@ bool rayleigh_ritz(const SparseMatrix& K, const SparseMatrix& M, const Eigen::Ma
     }
     for (int j = 0; j < keep; ++j)
         if (!(residuals(j) <= kMaxResidual) && std::abs(lambda(j)) > 1e-8 * std::abs(lambda(keep - 1))) {
-            // Name the likely cause (issue 20): a shifted matrix that is singular or nearly so,
-            // e.g. a structure held by nothing (both seats free: rigid-body modes at the shift).
-            failure = "eigenpair " + std::to_string(j) + " has residual " + std::to_string(residuals(j)) +
-                      " > 1e-6: K - sigma M is singular or nearly so at the shift (is the structure held? "
-                      "a spring with both seats free has rigid-body modes at 0 Hz)";
-            return false;
+            // Name the likely causes (issue 20): a shifted matrix that is singular or nearly so
+            // (a structure held by nothing: rigid-body modes at the shift), or more modes asked
+            // for than the mass matrix carries (massless DOFs have no finite frequency).
+            std::ostringstream msg;
+            msg << "Lanczos did not converge to true modes: eigenpair " << j << " has residual "
+                << std::setprecision(3) << residuals(j)
+                << " > 1e-6; likely causes: K - sigma M singular or nearly so at the shift (is the structure "
+                   "held? a spring with both seats free has rigid-body modes at 0 Hz), or more modes asked for "
+                   "than the mass matrix carries (massless DOFs)";
+            failure = msg.str();            return false;
         }
     out.eigenvalues = lambda.head(keep);
     out.vectors = blas::a_b(X, Y.leftCols(keep));
