@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 import pytest
 import tomli_w
-from hypothesis import given, strategies as st
+from hypothesis import example, given, strategies as st
 
 import coilspring
 from coilspring import InvalidParameterError, presets
@@ -119,6 +119,7 @@ def test_fuzz_spec_file_garbage(tmp_path_factory, text, fmt):
 
 @seeded
 @fuzz_settings(100)
+@example(divisions=2 ** 31, segments=None, fraction=None, layers=None, size=None)  # found by the long run
 @given(divisions=st.one_of(st.integers(-10, 700), weird), segments=st.one_of(st.integers(-10, 2100), weird),
        fraction=st.one_of(st.floats(-1, 1), weird), layers=st.one_of(st.integers(-3, 25), weird),
        size=st.one_of(st.none(), st.floats(-1, 1), st.sampled_from([1e-9, 1e-6, 1e-4, 0.005, 0.02, 1.0, 1e9]), weird))

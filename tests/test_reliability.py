@@ -433,3 +433,10 @@ print(len(s.t), after - before)
     samples, grown = (int(v) for v in r.stdout.split())
     assert samples == n, r.stderr
     assert grown < 1.5 * size, (grown, size)
+
+
+def test_mesh_option_beyond_a_cpp_int_is_named():
+    """Found by the long fuzz run (scripts/fuzz.sh --cases 10000): 2**31 section divisions
+    ended in pybind11's TypeError."""
+    with pytest.raises(InvalidParameterError, match="section_divisions: out of range"):
+        coilspring.models.solid.MeshOptions(2 ** 31).to_core()

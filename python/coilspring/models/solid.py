@@ -39,6 +39,8 @@ class MeshOptions:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                 raise InvalidParameterError(f"{name}: must be an integer, got {value!r}")
+            if not -2 ** 31 <= int(value) < 2 ** 31:  # C++ int; its range is checked in C++ (issue 20)
+                raise InvalidParameterError(f"{name}: out of range, got {value!r}")
             setattr(o, name, int(value))
         from coilspring.spec import _as_float  # a number, not a bool or text (issue 20)
 
