@@ -413,9 +413,10 @@ def test_frequency_range_too_long_is_refused_before_allocating(capsys):
 
 
 def test_a_large_csv_needs_about_its_own_size_in_memory(tmp_path):
-    """The CSV reader keeps float64 columns only: reading a 60 MB file raises the peak memory by
-    less than 1.5 times the file size (it was 17 times: 5.3 GB for 316 MB)."""
-    n = 2_000_000
+    """The CSV reader keeps float64 columns only: reading a 20 MB file raises the peak memory by
+    less than 1.5 times the file size (it was 17 times: 5.3 GB for 316 MB; docs/reliability.md
+    has the 312 MB measurement)."""
+    n = 700_000
     path = tmp_path / "s.csv"
     rng = np.random.default_rng(1)
     np.savetxt(path, np.column_stack([np.arange(n) * 1e-4, rng.normal(size=n), rng.normal(size=n)]),
