@@ -39,9 +39,13 @@ class MeshOptions:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                 raise InvalidParameterError(f"{name}: must be an integer, got {value!r}")
+            if not -2 ** 31 <= int(value) < 2 ** 31:  # C++ int; its range is checked in C++ (issue 20)
+                raise InvalidParameterError(f"{name}: out of range, got {value!r}")
             setattr(o, name, int(value))
-        o.outer_ring_fraction = float(self.outer_ring_fraction)
-        o.element_size = 0.0 if self.element_size is None else float(self.element_size)
+        from coilspring.spec import _as_float  # a number, not a bool or text (issue 20)
+
+        o.outer_ring_fraction = _as_float("outer_ring_fraction", self.outer_ring_fraction)
+        o.element_size = 0.0 if self.element_size is None else _as_float("element_size", self.element_size)
         o.validate()
         return o
 
