@@ -167,6 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
     _mesh(p)
     _quiet(p)
     p.set_defaults(func=commands.compare)
+
+    from coilspring.cli import study as study_cli  # design studies (docs/study.md)
+    study_cli.add_parser(sub)
     return parser
 
 

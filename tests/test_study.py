@@ -1,0 +1,313 @@
+"""Design studies (coilspring.study): the definition and design, the table, and execution
+serially, on local worker processes and on a local Dask cluster, with workers killed and runs
+interrupted. The study composes the models; its physics checks are that every row equals what
+the models give directly (and the chain's k the closed form), and that sensitivities recover
+the closed-form exponents."""
+import json
+import math
+import os
+import signal
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import coilspring as cs
+from coilspring.errors import InvalidParameterError
+from coilspring.study import design, make_definition, parse_vary, run_study, load_study, sensitivity, table
+from coilspring.study.evaluate import THREAD_VARIABLES, first_peak
+
+sys.path.insert(0, str(Path(__file__).parent))
+import study_faults  # noqa: E402
+
+#: 3 x 4 = 12 variants of the paper spring; at 40 and 42 mm with 3.95 active coils the coils do
+#: not fit in the free height: those two are invalid (kept as rows with the validator's message).
+VARY = ("wire_diameter=0.038:0.042:3", "active_coils=3.5:3.95:4")
+N_INVALID = 2
+#: Columns that differ between runs by nature.
+RUN_COLUMNS = ("seconds", "attempts")
+
+
+def chain_wave_study(**kw):
+    return make_definition(cs.presets.paper().to_dict(), [parse_vary(v) for v in VARY], models=("chain", "wave"),
+                           mesh="coarse", **kw)
+
+
+def assert_same_table(a, b):
+    """Same rows, same values: the runs differ only in process and thread layout, and each model
+    is deterministic for a given thread count; the K_t peak is refined to a relative 1e-7
+    (evaluate.PEAK_XTOL), the rest is exact up to BLAS summation order (1e-12 relative)."""
+    assert [r["hash"] for r in a] == [r["hash"] for r in b]
+    for ra, rb in zip(a, b):
+        assert set(ra) == set(rb)
+        for c in ra:
+            if c in RUN_COLUMNS:
+                continue
+            va, vb = ra[c], rb[c]
+            if isinstance(va, float) and isinstance(vb, float):
+                rtol = 1e-6 if "kt_peak" in c else 1e-12
+                assert vb == pytest.approx(va, rel=rtol), (ra["variant"], c)
+            else:
+                assert va == vb, (ra["variant"], c)
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    return run_study(chain_wave_study(), tmp_path_factory.mktemp("serial"), workers=0, quiet=True)
+
+
+# ---------------------------------------------------------------- definition and design
+
+
+def test_vary_shorthand_and_its_errors_name_the_field():
+    v = parse_vary("wire_diameter=0.038:0.042:5")
+    assert (v.low, v.high, v.count) == (0.038, 0.042, 5)
+    assert v.levels()[0] == 0.038 and v.levels()[-1] == pytest.approx(0.042) and len(v.levels()) == 5
+    assert parse_vary("ends=closed,open").values == ("closed", "open")
+    assert parse_vary("active_coils=3.5,3.8").values == (3.5, 3.8)
+    for text, where in (("colour=1:2:3", "vary.colour"), ("wire_diameter=0.04:0.03:3", "vary.wire_diameter"),
+                        ("wire_diameter=a:b:c", "--vary wire_diameter"), ("ends=closed,round", "vary.ends.values"),
+                        ("wire_diameter", "--vary"), ("active_coils=3:4:0", "vary.active_coils.count")):
+        with pytest.raises(InvalidParameterError, match=where.replace(".", r"\.")):
+            parse_vary(text)
+    with pytest.raises(InvalidParameterError, match="vary.wire_diameter.count"):
+        make_definition(cs.presets.paper().to_dict(), [parse_vary("wire_diameter=0.038:0.042")])
+    with pytest.raises(InvalidParameterError, match="study.samples"):
+        make_definition(cs.presets.paper().to_dict(), [parse_vary("wire_diameter=0.038:0.042")], design="sobol")
+
+
+def test_study_file_with_limits_and_bad_keys(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('[study]\nmodels = ["chain"]\ndesign = "latin-hypercube"\nsamples = 7\nseed = 3\n'
+                 '[base]\npreset = "paper"\nname = "mine"\n'
+                 '[vary]\nwire_diameter = {min = 0.038, max = 0.042}\nends = {values = ["closed", "open"]}\n'
+                 '[limits]\n"chain.f1_Hz" = {min = 60.0}\n')
+    d = load_study(f, [parse_vary("active_coils=3.5:3.8")])
+    assert d.name == "s" and d.base["name"] == "mine" and d.samples == 7 and d.models == ("chain",)
+    assert [v.name for v in d.variables] == ["wire_diameter", "ends", "active_coils"]
+    assert d.limits[0].column == "chain.f1_Hz" and d.limits[0].low == 60.0
+    f.write_text(f.read_text().replace('"chain.f1_Hz"', '"chain.f11_Hz"'))
+    with pytest.raises(InvalidParameterError, match=r"limits\.chain\.f11_Hz: not a column"):
+        load_study(f)
+    f.write_text('[study]\nworkers = 3\n[vary]\nwire_diameter = {values = [0.04]}\n')
+    with pytest.raises(InvalidParameterError, match=r"study\.workers: unknown key"):
+        load_study(f)
+    f.write_text('[vary]\nwire_diameter = {values = [0.04]}\n[ride]\nspeed = 44.4\n')
+    with pytest.raises(InvalidParameterError, match="ride: fatigue damage per km is not wired"):
+        load_study(f)
+
+
+def test_designs_cover_the_ranges():
+    base = cs.presets.paper().to_dict()
+    full = design.points(make_definition(base, [parse_vary("wire_diameter=0.038:0.042:3"),
+                                                parse_vary("ends=closed,open")]))
+    assert len(full) == 6 and full[0] == {"wire_diameter": 0.038, "ends": "closed"} and full[1]["ends"] == "open"
+    n = 16
+    for kind in ("latin-hypercube", "sobol"):
+        d = make_definition(base, [parse_vary("wire_diameter=0.038:0.042"), parse_vary("active_coils=3.4:4.2")],
+                            design=kind, samples=n, seed=1)
+        pts = design.points(d)
+        assert len(pts) == n and pts == design.points(d)  # reproducible from the seed
+        for v in d.variables:
+            u = np.array([(p[v.name] - v.low) / (v.high - v.low) for p in pts])
+            assert np.all((u >= 0) & (u < 1))
+            # both designs put exactly one point in each of the n equal strata of every axis
+            # (Latin hypercube by construction, a scrambled Sobol net for n = 2^4)
+            assert sorted(np.floor(u * n).astype(int)) == list(range(n))
+
+
+def test_material_constant_variation_keeps_the_material_consistent():
+    d = make_definition(cs.presets.paper().to_dict(), [parse_vary("material.shear_modulus=70e9,80e9")])
+    vs = design.variants(d)
+    assert all(v.error is None for v in vs)
+    m = vs[1].spec["material"]
+    assert m["shear_modulus"] == 80e9 and m["youngs_modulus"] == pytest.approx(2 * 80e9 * (1 + m["poisson_ratio"]))
+
+
+# ---------------------------------------------------------------- one variant's numbers
+
+
+def test_kt_peak_is_the_first_resonance_and_the_maximum_near_it():
+    """For hysteretic damping a single mode's |K_t| peaks at its natural frequency: the first
+    peak lies within the mode's half-power band (f1 +- eta f1 / 2), and the refined height is the
+    largest |K_t| on a fine grid across the bracket (up to the search's tolerance)."""
+    from coilspring.models import registry
+
+    spec = cs.presets.paper()
+    chain = registry.build("chain", spec, "coarse").model
+    f1 = chain.modes(count=1).frequencies[0]
+    grid = np.linspace(1, 200, 400)
+    kt = np.abs(chain.harmonic(grid).transfer)
+    kt_of = lambda f: float(np.abs(chain.harmonic(np.array([f])).transfer[0]))
+    f, h = first_peak(grid, kt, chain.static_stiffness(), kt_of)
+    eta = spec.damping.loss_factor
+    assert abs(f - f1) < 0.5 * eta * f1
+    i = int(np.argmin(np.abs(grid - f)))
+    fine = np.abs(chain.harmonic(np.linspace(grid[i - 1], grid[i + 1], 2001)).transfer)
+    assert h >= fine.max() * (1 - 1e-6) and h > 50 * chain.static_stiffness()
+    assert first_peak(grid, np.full_like(grid, 5.0), 1.0, kt_of) == (None, None)  # no resonance, no peak
+
+
+def test_rows_are_what_the_models_give(serial):
+    """Each row against the models called directly on its spec, and the chain's k against the
+    closed form G d^4 / (8 D^3 n_a) (the chain reproduces it to rounding)."""
+    from coilspring.models import registry
+
+    ok = [r for r in serial.rows if r["status"] == "ok"]
+    assert len(serial.rows) == 12 and len(ok) == 12 - N_INVALID
+    for r in (ok[0], ok[-1]):
+        spec = cs.SpringSpec.from_dict(json.loads((serial.out / "variants" / f"{r['hash']}.json").read_text())["spec"])
+        assert spec.wire_diameter == r["wire_diameter"] and spec.active_coils == r["active_coils"]
+        for name in ("chain", "wave"):
+            m = registry.build(name, spec, "coarse").model
+            assert r[f"{name}.k_N_per_m"] == m.static_stiffness()
+            modes = m.modes(count=10)
+            assert [r[f"{name}.f{j + 1}_Hz"] for j in range(10)] == list(modes.frequencies[:10])
+            assert [r[f"{name}.f{j + 1}_label"] for j in range(10)] == list(modes.labels[:10])
+            kt = abs(m.harmonic([r[f"{name}.kt_peak_Hz"]]).transfer[0])
+            assert r[f"{name}.kt_peak_N_per_m"] == pytest.approx(kt, rel=1e-12)
+    for r in ok:
+        assert r["chain.k_N_per_m"] == pytest.approx(
+            cs.classical_figures(cs.SpringSpec.from_dict(
+                table_spec(serial, r))).rate_textbook, rel=1e-12)
+    bad = [r for r in serial.rows if r["status"] == "invalid"]
+    assert len(bad) == N_INVALID and all("free_height" in r["error"] for r in bad)
+    assert all(r["active_coils"] == pytest.approx(3.95) for r in bad)
+
+
+def table_spec(result, row):
+    return json.loads((result.out / "variants" / f"{row['hash']}.json").read_text())["spec"]
+
+
+def test_table_files_and_report(serial):
+    back = table.read_csv(serial.out / "results.csv")
+    assert_same_table(serial.rows, back)
+    assert {"index.html", "sensitivities.csv", "candidates.csv", "study.json"} <= set(serial.files)
+    html = (serial.out / "index.html").read_text()
+    assert "scatter matrix" in html and "Sensitivities" in html and "free_height" in html
+
+
+def test_parquet_matches_the_csv(serial):
+    pq = pytest.importorskip("pyarrow.parquet", reason="pyarrow not installed: the Parquet table is optional")
+    t = pq.read_table(serial.out / "results.parquet").to_pylist()
+    assert_same_table(serial.rows, t)
+
+
+def test_sensitivities_recover_the_closed_form_exponents(serial):
+    """k = G d^4 / (8 D^3 n_a) exactly for the chain: the log-log fit gives +4 and -1 to rounding."""
+    s = {(x["output"], x["input"]): x for x in sensitivity.sensitivities(
+        serial.rows, ["wire_diameter", "active_coils"], ["chain.k_N_per_m", "chain.f1_Hz"])}
+    assert s[("chain.k_N_per_m", "wire_diameter")]["elasticity"] == pytest.approx(4.0, abs=1e-9)
+    assert s[("chain.k_N_per_m", "active_coils")]["elasticity"] == pytest.approx(-1.0, abs=1e-9)
+    assert s[("chain.k_N_per_m", "wire_diameter")]["r2_log"] == pytest.approx(1.0, abs=1e-12)
+    # the surge frequency sqrt(k/m)/2 ~ d / (n_a D^2): f1 rises with d, falls with n_a
+    assert s[("chain.f1_Hz", "wire_diameter")]["spearman"] > 0 > s[("chain.f1_Hz", "active_coils")]["spearman"]
+
+
+def test_limits_pick_the_candidates(tmp_path, serial):
+    limits = [cs.study.Limit("chain.k_N_per_m", 4.5e5, 5.5e5), cs.study.Limit("wave.f1_Hz", 60.0, None)]
+    chosen = sensitivity.candidates(serial.rows, limits)
+    expect = [r["variant"] for r in serial.rows if r["status"] == "ok" and 4.5e5 <= r["chain.k_N_per_m"] <= 5.5e5
+              and r["wave.f1_Hz"] >= 60.0]
+    assert [r["variant"] for r in chosen] == expect and 0 < len(expect) < 10
+
+
+# ---------------------------------------------------------------- execution
+
+
+def test_two_local_processes_give_the_same_table(tmp_path, serial):
+    r = run_study(chain_wave_study(), tmp_path, workers=2, quiet=True, report=False)
+    assert r.executor == "2 local worker processes" and len(r.computed) == 12 - N_INVALID
+    assert_same_table(serial.rows, r.rows)
+    envs = [json.loads(p.read_text())["worker"] for p in (tmp_path / "variants").glob("*.json")
+            if json.loads(p.read_text())["status"] == "ok"]
+    assert len({w["pid"] for w in envs}) == 2
+    assert all(w["env"][v] == "1" for w in envs for v in THREAD_VARIABLES)
+
+
+def test_dead_workers_cost_no_variant(tmp_path, serial):
+    """One worker is killed (SIGKILL) halfway: its variant runs again on a fresh worker. One
+    variant kills its worker every time: after two attempts it is recorded as failed, with the
+    signal. Every other row is as in the serial run."""
+    doomed = next(r["hash"] for r in serial.rows if study_faults.is_doomed(r))
+    started, killed = [], []
+
+    def kill_sixth(key, pid, pool):
+        started.append(key)
+        if not killed and len(started) >= 6 and key != doomed:
+            os.kill(pid, signal.SIGKILL)
+            killed.append(key)
+
+    r = run_study(chain_wave_study(), tmp_path, workers=2, quiet=True, report=False,
+                  evaluate=study_faults.evaluate_or_die, on_start=kill_sixth)
+    assert len(killed) == 1 and len(r.rows) == 12
+    retried = next(x for x in r.rows if x["hash"] == killed[0])
+    assert retried["status"] == "ok" and retried["attempts"] == 2
+    failed = [x for x in r.rows if x["status"] == "failed"]
+    assert [x["hash"] for x in failed] == [doomed]
+    assert "SIGKILL" in failed[0]["error"] and failed[0]["attempts"] == 2
+    assert_same_table([x for x in serial.rows if x["hash"] != doomed], [x for x in r.rows if x["hash"] != doomed])
+
+
+def test_an_interrupted_study_goes_on_where_it_stopped(tmp_path, serial):
+    written = []
+
+    def stop_after_four(record):
+        written.append(record["hash"])
+        if sum(1 for h in written if h) == 4 + N_INVALID:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_study(chain_wave_study(), tmp_path, workers=2, quiet=True, report=False, on_record=stop_after_four)
+    files = {p.stem: p.stat().st_mtime_ns for p in (tmp_path / "variants").glob("*.json")}
+    assert len(files) == 4 + N_INVALID and not list((tmp_path / "variants").glob(".*.tmp"))
+    r = run_study(chain_wave_study(), tmp_path, workers=2, quiet=True, report=False)
+    valid = {x["hash"] for x in serial.rows if x["status"] == "ok"}
+    assert set(r.computed) == valid - set(files) and len(r.computed) == 12 - N_INVALID - 4
+    assert {p.stem: p.stat().st_mtime_ns for p in (tmp_path / "variants").glob("*.json") if p.stem in files} == files
+    assert_same_table(serial.rows, r.rows)
+    again = run_study(chain_wave_study(), tmp_path, workers=2, quiet=True, report=False)
+    assert again.computed == [] and again.executor == "nothing to compute"
+
+
+# ---------------------------------------------------------------- Dask
+
+distributed = pytest.importorskip("distributed", reason="dask.distributed not installed (pip install "
+                                                        "'dask[distributed]'); the Dask runner is not tested")
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    from coilspring.study.dask_runner import local_cluster
+
+    cluster = local_cluster(2)
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+def test_two_dask_workers_give_the_same_table(tmp_path, serial, dask_client):
+    r = run_study(chain_wave_study(), tmp_path, scheduler=dask_client, quiet=True, report=False)
+    assert r.executor.startswith("Dask scheduler tcp://127.0.0.1:")
+    assert_same_table(serial.rows, r.rows)
+    workers = [json.loads(p.read_text())["worker"] for p in (tmp_path / "variants").glob("*.json")
+               if json.loads(p.read_text())["status"] == "ok"]
+    assert all(w["env"][v] == "1" for w in workers for v in THREAD_VARIABLES)
+
+
+def test_a_killed_dask_worker_loses_no_variant(tmp_path, serial, dask_client):
+    pids = list(dask_client.run(os.getpid).values())
+    count = []
+
+    def kill_halfway(record):
+        count.append(record["hash"])
+        if len(count) == N_INVALID + 5:
+            os.kill(pids[0], signal.SIGKILL)
+
+    r = run_study(chain_wave_study(), tmp_path, scheduler=dask_client, quiet=True, report=False,
+                  on_record=kill_halfway)
+    assert len(r.rows) == 12 and r.count("failed") == 0
+    assert_same_table(serial.rows, r.rows)
+    dask_client.wait_for_workers(2, timeout=60)  # the nanny restarted it
