@@ -33,7 +33,8 @@ digest=$(cat CMakeLists.txt pyproject.toml cmake/* $(git ls-files -co --exclude-
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$digest" ] || ! $PY -c "import coilspring._core" 2>/dev/null; then
   echo "setup: building coilspring (C++ core and Python module)"
   $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24" \
-      "matplotlib>=3.6" "tomli-w>=1.0" "pytest>=7" "scipy>=1.10" "meshio>=5.3"
+      "matplotlib>=3.6" "tomli-w>=1.0" "pytest>=7" "scipy>=1.10" "meshio>=5.3" \
+      "dask[distributed]>=2023.1" "pyarrow>=12"
   $PY -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps -e .
   echo "$digest" > "$stamp"
 fi

@@ -213,6 +213,44 @@ def test_limits_pick_the_candidates(tmp_path, serial):
     assert [r["variant"] for r in chosen] == expect and 0 < len(expect) < 10
 
 
+def test_flexible_stress_columns_are_the_models_stress_per_mm(tmp_path):
+    """One flexible variant: the stress columns against FlexibleModel.harmonic at 0 Hz and at the
+    row's K_t peak, von Mises per unit top-seat displacement (Pa/m = 1e-9 MPa/mm)."""
+    from coilspring.models import registry
+
+    d = make_definition(cs.presets.paper().to_dict(), [parse_vary("wire_diameter=0.040,0.040")],
+                        models=("flexible",))
+    r = run_study(d, tmp_path, workers=0, quiet=True, report=False)
+    assert len(r.rows) == 2 and r.rows[0]["hash"] == r.rows[1]["hash"] and len(r.computed) == 1  # computed once
+    row = r.rows[0]
+    model = registry.build("flexible", cs.presets.paper(), "coarse").model
+    h = model.harmonic([0.0, row["flexible.kt_peak_Hz"]])
+    assert abs(h.transfer[1]) == pytest.approx(row["flexible.kt_peak_N_per_m"], rel=1e-12)
+    for p, (static, peak) in zip(model.point_names, np.asarray(h.stress["von_mises"])):
+        assert row[f"flexible.stress_static_MPa_per_mm.{p}"] == pytest.approx(static * 1e-9, rel=1e-12)
+        assert row[f"flexible.stress_kt_peak_MPa_per_mm.{p}"] == pytest.approx(peak * 1e-9, rel=1e-12)
+    assert row["flexible.f1_label"] == "expansion" and row["flexible.k_N_per_m"] == model.static_stiffness()
+
+
+def test_cli_study_and_its_errors(tmp_path, capsys):
+    from coilspring.cli import main
+
+    out = tmp_path / "s"
+    assert main(["study", "--vary", "active_coils=3.6,3.8", "--models", "chain", "--workers", "0", "--quiet",
+                 "--out", str(out)]) == 0
+    assert "2 variants, 2 ok" in capsys.readouterr().out
+    rows = table.read_csv(out / "results.csv")
+    assert [r["active_coils"] for r in rows] == [3.6, 3.8] and (out / "index.html").exists()
+    assert main(["study", "--vary", "active_coils=3.6,3.8", "--models", "chain", "--workers", "0", "--quiet",
+                 "--no-report", "--out", str(out)]) == 0
+    assert "computed 0, 2 already done" in capsys.readouterr().out
+    assert main(["study", "--vary", "coils=1:2:3", "--out", str(out)]) == 2
+    assert "vary.coils: not a field" in capsys.readouterr().err
+    assert main(["study", "--out", str(out)]) == 2
+    assert "--vary" in capsys.readouterr().err
+    assert main(["study", "--vary", "active_coils=3.6,3.8", "--scheduler", "localhost", "--out", str(out)]) == 2
+
+
 # ---------------------------------------------------------------- execution
 
 
@@ -288,17 +326,12 @@ def dask_client():
     cluster.close()
 
 
-def test_two_dask_workers_give_the_same_table(tmp_path, serial, dask_client):
-    r = run_study(chain_wave_study(), tmp_path, scheduler=dask_client, quiet=True, report=False)
-    assert r.executor.startswith("Dask scheduler tcp://127.0.0.1:")
-    assert_same_table(serial.rows, r.rows)
-    workers = [json.loads(p.read_text())["worker"] for p in (tmp_path / "variants").glob("*.json")
-               if json.loads(p.read_text())["status"] == "ok"]
-    assert all(w["env"][v] == "1" for w in workers for v in THREAD_VARIABLES)
-
-
-def test_a_killed_dask_worker_loses_no_variant(tmp_path, serial, dask_client):
+def test_two_dask_workers_give_the_same_table_even_when_one_is_killed(tmp_path, serial, dask_client):
+    """A 2-worker local Dask cluster; halfway through, one worker process is killed (SIGKILL):
+    the scheduler runs its variants again on the other worker (the nanny restarts the dead one),
+    and the table is complete and equal to the serial one."""
     pids = list(dask_client.run(os.getpid).values())
+    assert len(pids) == 2
     count = []
 
     def kill_halfway(record):
@@ -308,6 +341,10 @@ def test_a_killed_dask_worker_loses_no_variant(tmp_path, serial, dask_client):
 
     r = run_study(chain_wave_study(), tmp_path, scheduler=dask_client, quiet=True, report=False,
                   on_record=kill_halfway)
-    assert len(r.rows) == 12 and r.count("failed") == 0
+    assert r.executor.startswith("Dask scheduler tcp://127.0.0.1:")
+    assert len(r.rows) == 12 and r.count("failed") == 0 and len(count) == 12
     assert_same_table(serial.rows, r.rows)
-    dask_client.wait_for_workers(2, timeout=60)  # the nanny restarted it
+    workers = [json.loads(p.read_text())["worker"] for p in (tmp_path / "variants").glob("*.json")
+               if json.loads(p.read_text())["status"] == "ok"]
+    assert all(w["env"][v] == "1" for w in workers for v in THREAD_VARIABLES)
+    assert {w["pid"] for w in workers} & set(pids)
