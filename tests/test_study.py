@@ -4,7 +4,6 @@ interrupted. The study composes the models; its physics checks are that every ro
 the models give directly (and the chain's k the closed form), and that sensitivities recover
 the closed-form exponents."""
 import json
-import math
 import os
 import signal
 import sys
@@ -35,9 +34,10 @@ def chain_wave_study(**kw):
 
 
 def assert_same_table(a, b):
-    """Same rows, same values: the runs differ only in process and thread layout, and each model
-    is deterministic for a given thread count; the K_t peak is refined to a relative 1e-7
-    (evaluate.PEAK_XTOL), the rest is exact up to BLAS summation order (1e-12 relative)."""
+    """Same rows, same values. The runs differ only in process and thread layout, so the numbers
+    agree to the solvers' stopping tolerances, at 10x: the wave model bisects its natural
+    frequencies to 1e-12 relative (a last step may go the other way when rounding changes with
+    the thread count), the K_t peak is refined to 1e-7 relative (evaluate.PEAK_XTOL)."""
     assert [r["hash"] for r in a] == [r["hash"] for r in b]
     for ra, rb in zip(a, b):
         assert set(ra) == set(rb)
@@ -46,7 +46,7 @@ def assert_same_table(a, b):
                 continue
             va, vb = ra[c], rb[c]
             if isinstance(va, float) and isinstance(vb, float):
-                rtol = 1e-6 if "kt_peak" in c else 1e-12
+                rtol = 1e-6 if "kt_peak" in c else 1e-11
                 assert vb == pytest.approx(va, rel=rtol), (ra["variant"], c)
             else:
                 assert va == vb, (ra["variant"], c)
@@ -123,6 +123,26 @@ def test_material_constant_variation_keeps_the_material_consistent():
     assert all(v.error is None for v in vs)
     m = vs[1].spec["material"]
     assert m["shear_modulus"] == 80e9 and m["youngs_modulus"] == pytest.approx(2 * 80e9 * (1 + m["poisson_ratio"]))
+
+
+def test_count_bar_eta_is_the_mean_time_per_variant_times_those_left():
+    import io
+
+    from coilspring.cli.progressbar import CountBar
+
+    now = [0.0]
+    out = io.StringIO()
+    bar = CountBar(4, stream=out, clock=lambda: now[0], log_every=0.0)
+    assert bar.eta() is None and "ETA --" in bar.line()
+    now[0] = 10.0
+    bar.update()
+    assert bar.eta() == pytest.approx(30.0) and "1/4 variants, 10 s elapsed, ETA 30 s" in out.getvalue()
+    now[0] = 100.0
+    bar.update(failed=True)
+    assert "2/4 variants, 1 failed, 1 min 40 s elapsed, ETA 1 min 40 s" in out.getvalue()
+    bar.update()
+    bar.update()
+    assert out.getvalue().splitlines()[-1].endswith("done")
 
 
 # ---------------------------------------------------------------- one variant's numbers

@@ -2,6 +2,8 @@
 (docs/study.md). Registered in cli/__init__.py by add_parser(sub)."""
 from __future__ import annotations
 
+import sys
+
 from coilspring.errors import InvalidParameterError
 from coilspring.models.registry import MESH_LEVELS
 
@@ -62,8 +64,13 @@ def study(args) -> int:
         raise InvalidParameterError(f"--retries: must be >= 0, got {args.retries}")
     definition = _definition(args)
     out = args.out or f"study-{definition.name}"
-    result = run_study(definition, out, workers=args.workers, scheduler=args.scheduler, quiet=args.quiet,
-                       report=not args.no_report, max_attempts=1 + args.retries)
+    try:
+        result = run_study(definition, out, workers=args.workers, scheduler=args.scheduler, quiet=args.quiet,
+                           report=not args.no_report, max_attempts=1 + args.retries)
+    except KeyboardInterrupt:
+        print(f"\ncoilspring study: interrupted; the finished variants are kept in {out}/variants, "
+              "run the same command again to go on", file=sys.stderr)
+        return 130
     print(f"study '{definition.name}': {len(result.rows)} variants, {result.count('ok')} ok, "
           f"{result.count('invalid')} invalid, {result.count('failed')} failed; computed {len(result.computed)}, "
           f"{len(result.skipped)} already done ({result.executor}, {result.seconds:.1f} s)")

@@ -66,6 +66,9 @@ class _Worker:
         return self.process.pid
 
     def stop(self, timeout=2.0):
+        """An idle worker is told to stop; a busy one (the study was interrupted) is killed."""
+        if self.task is not None:
+            self.process.kill()
         try:
             self.tasks.send(None)
         except (OSError, ValueError):
