@@ -117,6 +117,17 @@ def test_designs_cover_the_ranges():
             assert sorted(np.floor(u * n).astype(int)) == list(range(n))
 
 
+def test_invalid_and_unusual_variants_keep_their_rows_with_the_validators_words():
+    d = make_definition(cs.presets.paper().to_dict(), [parse_vary("wire_diameter=0.011,0.04,0.075")])
+    vs = design.variants(d)
+    assert "spring index D/d" in vs[0].warnings[0] and vs[0].error is None
+    assert vs[1].error is None and not vs[1].warnings
+    assert vs[2].error.startswith("active_pitch: must exceed wire_diameter")
+    rows = table.rows(vs, ["a", "b", "c"], {"c": {"status": "invalid", "error": vs[2].error}})
+    assert [r["status"] for r in rows] == ["missing", "missing", "invalid"]
+    assert "spring index" in rows[0]["warnings"] and rows[2]["error"] == vs[2].error
+
+
 def test_material_constant_variation_keeps_the_material_consistent():
     d = make_definition(cs.presets.paper().to_dict(), [parse_vary("material.shear_modulus=70e9,80e9")])
     vs = design.variants(d)

@@ -68,8 +68,12 @@ def run_study(definition: StudyDefinition, out, *, workers: Optional[int] = None
     store = VariantStore(out / "variants")
     done = store.done()
 
+    warned = {key: v.warnings for v, key in zip(variants, hashes) if v.warnings}
+
     def write(record, task_spec):
         record.setdefault("spec", task_spec)
+        if warned.get(record["hash"]):
+            record["warnings"] = warned[record["hash"]]  # the validator's warnings (valid but unusual)
         record["settings"] = settings
         store.write(record)
         done_now[record["hash"]] = record

@@ -1,5 +1,6 @@
 """The study's table: one row per variant (in design order), written as CSV and, when pyarrow is
-installed, as Parquet. Columns: variant, hash, status (ok / invalid / failed), error, the varied
+installed, as Parquet. Columns: variant, hash, status (ok / invalid / failed / missing), error, warnings (the spring
+validator's, for a valid but unusual spring), the varied
 fields, the full spring definition (dotted names for material and damping), the outputs of
 evaluate.py, fatigue_damage_per_km when computed, seconds (run time of the variant) and attempts.
 """
@@ -12,9 +13,9 @@ from typing import Dict, List
 
 from coilspring.study.definition import VARIABLE_FIELDS
 
-LEAD = ("variant", "hash", "status", "error")
+LEAD = ("variant", "hash", "status", "error", "warnings")
 TAIL = ("seconds", "attempts")
-TEXT_COLUMNS = ("hash", "status", "error", "ends", "name")
+TEXT_COLUMNS = ("hash", "status", "error", "warnings", "ends", "name")
 
 
 def flat_spec(spec: dict) -> dict:
@@ -33,7 +34,8 @@ def rows(variants, hashes, records: Dict[str, dict]) -> List[dict]:
     table = []
     for v, key in zip(variants, hashes):
         rec = records.get(key) or {"status": "missing", "error": "no result (the study was interrupted)"}
-        row = {"variant": v.index, "hash": key, "status": rec.get("status"), "error": rec.get("error")}
+        row = {"variant": v.index, "hash": key, "status": rec.get("status"), "error": rec.get("error"),
+               "warnings": "; ".join(rec.get("warnings") or v.warnings) or None}
         row.update(flat_spec(v.spec))
         row.update(rec.get("outputs") or {})
         row["seconds"], row["attempts"] = rec.get("seconds"), rec.get("attempts")
