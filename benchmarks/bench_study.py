@@ -36,7 +36,7 @@ def timed(definition, workers):
     if len(ok) != len(r.rows):
         raise SystemExit(f"bench_study: {len(r.rows) - len(ok)} variants did not run: "
                          f"{[row['error'] for row in r.rows if row['status'] != 'ok'][:2]}")
-    return wall, [row["seconds"] for row in ok], load, os.getloadavg()[0]
+    return wall, [row["seconds"] for row in ok], [row["cpu_seconds"] for row in ok], load, os.getloadavg()[0]
 
 
 def main():
@@ -50,13 +50,15 @@ def main():
     print(f"coilspring study: {n} variants, models {args.models}, mesh coarse, {os.cpu_count()} CPUs")
     ratios = []
     for k in range(args.repeat):
-        w1, s1, l1a, l1b = timed(definition, 1)
-        w2, s2, l2a, l2b = timed(definition, 2)
+        w1, s1, c1, l1a, l1b = timed(definition, 1)
+        w2, s2, c2, l2a, l2b = timed(definition, 2)
         ratios.append(w1 / w2)
         print(f"run {k + 1}: 1 worker {w1:.1f} s (load {l1a:.2f} -> {l1b:.2f}), 2 workers {w2:.1f} s "
               f"(load {l2a:.2f} -> {l2b:.2f}); speed-up {w1 / w2:.2f}x")
         print(f"  per variant: {w1 / n:.2f} s wall with 1 worker, {w2 / n:.2f} s with 2; in its worker: median "
-              f"{statistics.median(s1):.2f} s (1 worker), {statistics.median(s2):.2f} s (2 workers)")
+              f"{statistics.median(s1):.2f} s (1 worker), {statistics.median(s2):.2f} s (2 workers); CPU time per "
+              f"variant: median {statistics.median(c1):.2f} s, {statistics.median(c2):.2f} s "
+              f"(CPU/wall in the worker {sum(c1) / sum(s1):.2f}, {sum(c2) / sum(s2):.2f}: below 1 = waiting for a core)")
     best = max(ratios)
     print(f"speed-up 2 workers vs 1: best {best:.2f}x, all {', '.join(f'{r:.2f}' for r in ratios)} "
           f"(target >= {TARGET}x: {'met' if best >= TARGET else 'NOT met'})")

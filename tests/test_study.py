@@ -25,7 +25,7 @@ import study_faults  # noqa: E402
 VARY = ("wire_diameter=0.038:0.042:3", "active_coils=3.5:3.95:4")
 N_INVALID = 2
 #: Columns that differ between runs by nature.
-RUN_COLUMNS = ("seconds", "attempts")
+RUN_COLUMNS = ("seconds", "cpu_seconds", "attempts")
 
 
 def chain_wave_study(**kw):

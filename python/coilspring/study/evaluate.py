@@ -118,7 +118,7 @@ def evaluate_variant(task: dict) -> dict:
     """Computes one variant; never raises for a model failure (the record says what failed)."""
     from coilspring.spec import SpringSpec
 
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     record = {"hash": task["hash"], "status": "ok", "error": None, "outputs": {}, "timings": {},
               "worker": {"pid": os.getpid(), "host": socket.gethostname(),
                          "env": {v: os.environ.get(v) for v in THREAD_VARIABLES}}}
@@ -139,4 +139,5 @@ def evaluate_variant(task: dict) -> dict:
         record["error"] = f"{stage}: {type(err).__name__}: {err}"
         record["traceback"] = traceback.format_exc(limit=4)
     record["seconds"] = time.perf_counter() - start
+    record["cpu_seconds"] = time.process_time() - cpu_start  # all threads of the worker: its true cost
     return record

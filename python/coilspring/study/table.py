@@ -2,7 +2,8 @@
 installed, as Parquet. Columns: variant, hash, status (ok / invalid / failed / missing), error, warnings (the spring
 validator's, for a valid but unusual spring), the varied
 fields, the full spring definition (dotted names for material and damping), the outputs of
-evaluate.py, fatigue_damage_per_km when computed, seconds (run time of the variant) and attempts.
+evaluate.py, fatigue_damage_per_km when computed, seconds (wall time of the variant in its worker), cpu_seconds
+(its CPU time: the cost without other load) and attempts.
 """
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from typing import Dict, List
 from coilspring.study.definition import VARIABLE_FIELDS
 
 LEAD = ("variant", "hash", "status", "error", "warnings")
-TAIL = ("seconds", "attempts")
+TAIL = ("seconds", "cpu_seconds", "attempts")
 TEXT_COLUMNS = ("hash", "status", "error", "warnings", "ends", "name")
 
 
@@ -38,7 +39,7 @@ def rows(variants, hashes, records: Dict[str, dict]) -> List[dict]:
                "warnings": "; ".join(rec.get("warnings") or v.warnings) or None}
         row.update(flat_spec(v.spec))
         row.update(rec.get("outputs") or {})
-        row["seconds"], row["attempts"] = rec.get("seconds"), rec.get("attempts")
+        row["seconds"], row["cpu_seconds"], row["attempts"] = rec.get("seconds"), rec.get("cpu_seconds"), rec.get("attempts")
         table.append(row)
     cols = columns(table)
     return [{c: row.get(c) for c in cols} for row in table]  # rectangular: a column for every output
