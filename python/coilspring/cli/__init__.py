@@ -172,6 +172,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=commands.compare)
     from coilspring.cli import ride as ride_commands  # coilspring ride, coilspring fatigue (issue 17)
     ride_commands.add_parsers(sub, SPEC_HELP)
+    from coilspring.cli import study as study_cli  # design studies (docs/study.md)
+    study_cli.add_parser(sub)
     return parser
 
 
