@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <Eigen/SparseLU>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "coilspring/common/errors.hpp"
@@ -30,6 +31,60 @@ std::vector<int> free_coordinates(Eigen::Index n, const HarmonicDrive& d, double
         if (!held[j]) free.push_back(j);
     if (free.empty()) throw InvalidParameter("prescribed", "leaves no free coordinates");
     return free;
+}
+
+// The free block in modal form, when it has one: T^T M_ff T = I, T^T K_ff T = diag(stiffness),
+// T^T C_ff T = diag(damping). Then D_ff(w) = T^-T diag((1 + i eta) stiffness + i w damping - w^2) T^-1
+// and every frequency costs two small products instead of a dense complex LU. The flexible
+// model's free block (the fixed-interface modal coordinates) is already in that form (M_ff = I,
+// K_ff, C_ff diagonal: T = I exactly); other symmetric models are diagonalised once. Not used
+// (std::nullopt) when a matrix is not symmetric, M_ff is not positive definite, or C_ff does not
+// become diagonal (non-modal damping).
+struct ModalForm {
+    Eigen::MatrixXd T;              // empty: the identity
+    Eigen::VectorXd stiffness, damping;
+};
+
+bool symmetric(const Eigen::MatrixXd& A) {
+    const double scale = A.cwiseAbs().maxCoeff();
+    return (A - A.transpose()).cwiseAbs().maxCoeff() <= 1e-13 * scale;
+}
+
+bool is_diagonal(const Eigen::MatrixXd& A) {
+    for (Eigen::Index j = 0; j < A.cols(); ++j)
+        for (Eigen::Index i = 0; i < A.rows(); ++i)
+            if (i != j && A(i, j) != 0.0) return false;
+    return true;
+}
+
+std::optional<ModalForm> modal_form(const Eigen::MatrixXd& Mff, const Eigen::MatrixXd& Kff, const Eigen::MatrixXd& Cff) {
+    const Eigen::Index nf = Mff.rows();
+    ModalForm m;
+    if (Mff.isIdentity(0.0) && is_diagonal(Kff) && is_diagonal(Cff)) {
+        m.stiffness = Kff.diagonal();
+        m.damping = Cff.diagonal();
+        return m;
+    }
+    if (!symmetric(Mff) || !symmetric(Kff) || !symmetric(Cff)) return std::nullopt;
+    const Eigen::LLT<Eigen::MatrixXd> llt(Mff);
+    if (llt.info() != Eigen::Success) return std::nullopt;
+    // L^-1 K L^-T = V diag V^T, T = L^-T V.
+    Eigen::MatrixXd A = Kff;
+    llt.matrixL().solveInPlace(A);
+    A = A.transpose().eval();
+    llt.matrixL().solveInPlace(A);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (A + A.transpose()));
+    if (es.info() != Eigen::Success) return std::nullopt;
+    m.T = es.eigenvectors();
+    llt.matrixU().solveInPlace(m.T);
+    m.stiffness = es.eigenvalues();
+    const Eigen::MatrixXd Cm = m.T.transpose() * Cff * m.T;
+    const double scale = Cm.cwiseAbs().maxCoeff();
+    for (Eigen::Index j = 0; j < nf; ++j)
+        for (Eigen::Index i = 0; i < nf; ++i)
+            if (i != j && std::abs(Cm(i, j)) > 1e-12 * scale) return std::nullopt;
+    m.damping = Cm.diagonal();
+    return m;
 }
 
 }  // namespace
@@ -62,25 +117,40 @@ HarmonicSolution harmonic_reduced(const Eigen::MatrixXd& M, const Eigen::MatrixX
     out.transfer.resize(f.size());
     out.states = Eigen::MatrixXcd::Zero(n, f.size());
     const cd ks(1.0, eta);
+    const std::optional<ModalForm> modal = modal_form(Mff, Kff, Cff);
+    // Drive terms in the modal coordinates (T^T times them) for the elementwise solve.
+    Eigen::VectorXd km = kfd, cm = cfd, mm = mfd;
+    if (modal && modal->T.size()) km = modal->T.transpose() * kfd, cm = modal->T.transpose() * cfd, mm = modal->T.transpose() * mfd;
+    const Eigen::MatrixXcd Kc = Kff.cast<cd>(), Cc = Cff.cast<cd>(), Mc = Mff.cast<cd>();
+    const Eigen::MatrixXcd Tc = modal ? Eigen::MatrixXcd(modal->T.cast<cd>()) : Eigen::MatrixXcd();
+    // Rows of K, C, M at the two reactions.
+    const Eigen::RowVectorXcd Kd = K.row(d.drive).cast<cd>(), Cd = Cz.row(d.drive).cast<cd>(),
+                              Md = M.row(d.drive).cast<cd>(), Kb = K.row(d.bottom).cast<cd>(),
+                              Cb = Cz.row(d.bottom).cast<cd>(), Mb = M.row(d.bottom).cast<cd>();
+    Eigen::VectorXcd sf(nf), y(nf), s(n);
     for (Eigen::Index k = 0; k < f.size(); ++k) {
         const double w = kTwoPi * f(k);
-        const Eigen::MatrixXcd D = ks * Kff.cast<cd>() + cd(0, w) * Cff.cast<cd>() - (w * w) * Mff.cast<cd>();
-        const Eigen::VectorXcd rhs = -(ks * kfd.cast<cd>() + cd(0, w) * cfd.cast<cd>() - (w * w) * mfd.cast<cd>());
-        Eigen::PartialPivLU<Eigen::MatrixXcd> lu(D);
-        const Eigen::VectorXcd sf = lu.solve(rhs);
+        if (modal) {
+            for (Eigen::Index j = 0; j < nf; ++j) {
+                const cd dj = ks * modal->stiffness(j) + cd(0, w * modal->damping(j)) - w * w;
+                y(j) = -(ks * km(j) + cd(0, w * cm(j)) - (w * w) * mm(j)) / dj;
+            }
+            if (Tc.size()) sf.noalias() = Tc * y;
+            else sf = y;
+        } else {
+            const Eigen::MatrixXcd D = ks * Kc + cd(0, w) * Cc - (w * w) * Mc;
+            const Eigen::VectorXcd rhs = -(ks * kfd.cast<cd>() + cd(0, w) * cfd.cast<cd>() - (w * w) * mfd.cast<cd>());
+            sf = Eigen::PartialPivLU<Eigen::MatrixXcd>(D).solve(rhs);
+        }
         if (!sf.allFinite()) throw SolverError("harmonic_reduced: singular dynamic stiffness at " + std::to_string(f(k)) + " Hz");
-        Eigen::VectorXcd s = Eigen::VectorXcd::Zero(n);
+        s.setZero();
         for (Eigen::Index a = 0; a < nf; ++a) s(fr[a]) = sf(a);
         s(d.drive) = 1.0;
         // Reactions at the two prescribed coordinates of interest: rows of D s.
-        auto reaction = [&](int row) -> cd {
-            return ks * (K.row(row).cast<cd>() * s).value() + cd(0, w) * (Cz.row(row).cast<cd>() * s).value() -
-                   (w * w) * (M.row(row).cast<cd>() * s).value();
-        };
-        out.point(k) = reaction(d.drive);
-        out.transfer(k) = -reaction(d.bottom);
+        out.point(k) = ks * (Kd * s).value() + cd(0, w) * (Cd * s).value() - (w * w) * (Md * s).value();
+        out.transfer(k) = -(ks * (Kb * s).value() + cd(0, w) * (Cb * s).value() - (w * w) * (Mb * s).value());
         out.states.col(k) = s;
-        if (k % 32 == 0) report_progress(progress, double(k) / f.size(), "harmonic");
+        if (k % 256 == 0) report_progress(progress, double(k) / f.size(), "harmonic");
     }
     report_progress(progress, 1.0, "harmonic");
     return out;

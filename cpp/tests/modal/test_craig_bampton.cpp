@@ -183,3 +183,50 @@ TEST_CASE("CB progress callback can cancel", "[craig-bampton]") {
     ProgressCallback stop = [&calls](double, const std::string&) { return ++calls < 2; };
     CHECK_THROWS_AS(craig_bampton(c.K, c.M, {0, 9}, {}, stop), Cancelled);
 }
+
+TEST_CASE("CB from blocks equals CB from the whole matrices; a bad partition falls back", "[craig-bampton]") {
+    using Catch::Matchers::Contains;
+    const int n = 400;  // Lanczos path (interior above the dense limit)
+    const double k = 1e6, m = 0.5;
+    const SpringMassChain c = spring_mass_chain(n, k, m);
+    CraigBamptonOptions o;
+    o.max_frequency_hz = 2.0 * fixed_fixed_hz(n, k, m, 12);
+    const auto whole = craig_bampton(c.K, c.M, {0, n - 1}, o);
+    // Blocks: interior 1..n-2, boundary {0, n-1}; K_ii given with both triangles.
+    const std::vector<int> interior = range(1, n - 1), boundary = {0, n - 1};
+    const Eigen::MatrixXd Kd(c.K), Md(c.M);
+    auto sub = [&](const Eigen::MatrixXd& A, const std::vector<int>& r, const std::vector<int>& cl) {
+        Eigen::MatrixXd B(r.size(), cl.size());
+        for (std::size_t a = 0; a < r.size(); ++a)
+            for (std::size_t b = 0; b < cl.size(); ++b) B(a, b) = A(r[a], cl[b]);
+        return B;
+    };
+    // A "partition" that does not separate (every interior DOF on side 0 except one on side 1
+    // next to it): refused by the factorization, which then splits by METIS or not at all.
+    o.partition.assign(n, 0);
+    o.partition[n / 2] = 1;
+    const auto blocks = craig_bampton_blocks(sub(Kd, interior, interior).sparseView(), sub(Md, interior, interior).sparseView(),
+                                             sub(Kd, interior, boundary).sparseView(), sub(Md, interior, boundary).sparseView(),
+                                             sub(Kd, boundary, boundary), sub(Md, boundary, boundary), interior, boundary, n,
+                                             o);
+    CHECK_FALSE(blocks.partition_used);
+    REQUIRE(blocks.size() == whole.size());
+    REQUIRE(whole.mode_count() >= 12);
+    CHECK((blocks.stiffness - whole.stiffness).cwiseAbs().maxCoeff() < 1e-9 * whole.stiffness.cwiseAbs().maxCoeff());
+    CHECK((blocks.mass - whole.mass).cwiseAbs().maxCoeff() < 1e-9 * whole.mass.cwiseAbs().maxCoeff());
+    for (int j = 0; j < whole.mode_count(); ++j)
+        CHECK(blocks.frequencies_hz(j) == Approx(whole.frequencies_hz(j)).epsilon(1e-10));
+    // The static columns (constraint modes) are the same; modal columns up to sign.
+    CHECK((blocks.basis.leftCols(2) - whole.basis.leftCols(2)).cwiseAbs().maxCoeff() < 1e-10);
+    // Every mode below the cutoff, although more lie below it (about 24) than the first Lanczos
+    // request (16) asks for, and none above.
+    for (int j = 0; j < whole.mode_count(); ++j)
+        CHECK(whole.frequencies_hz(j) == Approx(fixed_fixed_hz(n, k, m, j + 1)).epsilon(1e-8));
+    CHECK(whole.frequencies_hz(whole.mode_count() - 1) <= o.max_frequency_hz);
+    CHECK(fixed_fixed_hz(n, k, m, static_cast<int>(whole.mode_count()) + 1) > o.max_frequency_hz);
+    // Bad block input.
+    CHECK_THROWS_WITH(craig_bampton_blocks(c.K, c.M, c.K, c.M, Kd, Md, interior, boundary, n),
+                      Contains("sizes"));
+    o.partition = {0, 1};
+    CHECK_THROWS_WITH(craig_bampton(c.K, c.M, {0, n - 1}, o), Contains("partition"));
+}

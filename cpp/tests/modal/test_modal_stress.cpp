@@ -1,8 +1,10 @@
 // Stress recovery helpers and the reduced vs full-order harmonic solve.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <vector>
 
 #include "coilspring/modal/craig_bampton.hpp"
@@ -118,4 +120,83 @@ TEST_CASE("reduced harmonic matches the full-order solve of a chain", "[modal-st
                       Catch::Matchers::Contains("loss_factor"));
     CHECK_THROWS_WITH(harmonic_reduced(r.mass, r.stiffness, Eigen::MatrixXd(), eta, HarmonicDrive{{0}, 1, 0}, f),
                       Catch::Matchers::Contains("drive"));
+}
+
+TEST_CASE("cyclic principal peak against a brute-force scan of the cycle", "[modal-stress]") {
+    // Random complex amplitudes (fixed seed), some with two separate peaks of s1 over the cycle.
+    const int points = 40;
+    Eigen::MatrixXcd a(6 * points, 1);
+    std::srand(20261217);
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+        a(i, 0) = cd(std::rand() / double(RAND_MAX) - 0.5, std::rand() / double(RAND_MAX) - 0.5);
+    for (int phases : {8, 24, 72}) {
+        const CyclicStress s = cyclic_stress(a, phases);
+        for (int p = 0; p < points; ++p) {
+            // Independent reference: 20 000 phases, Eigen's iterative 3 x 3 eigen solver. Its
+            // samples lie within pi / 20000 of the peak: below it by at most ~1.3e-8 relative.
+            double s1 = -1e300, s3 = 1e300;
+            for (int k = 0; k < 20000; ++k) {
+                const double phi = 2 * kPi * k / 20000.0;
+                const Eigen::Matrix<double, 6, 1> t = (a.block<6, 1>(6 * p, 0) * std::polar(1.0, phi)).real();
+                Eigen::Matrix3d m;
+                m << t(0), t(3), t(5), t(3), t(1), t(4), t(5), t(4), t(2);
+                const Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m, Eigen::EigenvaluesOnly).eigenvalues();
+                s1 = std::max(s1, e(2));
+                s3 = std::min(s3, e(0));
+            }
+            INFO("point " << p << ", " << phases << " phases");
+            CHECK(s.min_principal(p, 0) == -s.max_principal(p, 0));  // s(phi + pi) = -s(phi)
+            CHECK(s.max_principal(p, 0) <= s1 * (1.0 + 1e-7));
+            CHECK(-s.min_principal(p, 0) <= -s3 * (1.0 + 1e-7));
+            if (phases >= 24) {
+                CHECK(s.max_principal(p, 0) == Approx(s1).epsilon(1e-7));
+                CHECK(s.min_principal(p, 0) == Approx(s3).epsilon(1e-7));
+            } else {  // the guaranteed bound
+                CHECK(s.max_principal(p, 0) >= s1 * std::cos(kPi / phases));
+            }
+        }
+    }
+    CHECK_THROWS_WITH(cyclic_stress(a, 4), Catch::Matchers::Contains("phases"));
+}
+
+TEST_CASE("reduced harmonic: the modal (elementwise) solve equals a dense LU per frequency", "[modal-stress][harmonic]") {
+    // A dense symmetric model that is not in modal form: M, K SPD, coupled, 8 coordinates, two
+    // prescribed. Damping: none and Rayleigh (both diagonalise with M, K: modal solve), and a
+    // general damping matrix (LU path). Reference: Eigen's LU of D_ff at every frequency.
+    const int n = 8;
+    std::srand(7);
+    auto random_spd = [&](double scale) {
+        Eigen::MatrixXd A = Eigen::MatrixXd::Random(n, n);
+        return Eigen::MatrixXd(scale * (A * A.transpose() + n * Eigen::MatrixXd::Identity(n, n)));
+    };
+    const Eigen::MatrixXd M = random_spd(1.0), K = random_spd(1e4), G = random_spd(3.0);
+    const HarmonicDrive drive{{0, 5}, 5, 0};
+    Eigen::VectorXd f(6);
+    f << 0.0, 1.0, 3.0, 7.5, 11.0, 30.0;
+    for (int c = 0; c < 3; ++c) {
+        const Eigen::MatrixXd C = c == 0 ? Eigen::MatrixXd() : c == 1 ? Eigen::MatrixXd(0.01 * M + 1e-4 * K) : G;
+        const double eta = c == 0 ? 0.02 : 0.0;
+        const HarmonicSolution h = harmonic_reduced(M, K, C, eta, drive, f);
+        const Eigen::MatrixXd Cz = C.size() ? C : Eigen::MatrixXd::Zero(n, n);
+        const std::vector<int> fr = {1, 2, 3, 4, 6, 7};
+        for (int k = 0; k < f.size(); ++k) {
+            const double w = 2 * kPi * f(k);
+            const Eigen::MatrixXcd D = cd(1.0, eta) * K.cast<cd>() + cd(0.0, w) * Cz.cast<cd>() - (w * w) * M.cast<cd>();
+            Eigen::MatrixXcd Dff(6, 6);
+            Eigen::VectorXcd rhs(6);
+            for (int a = 0; a < 6; ++a) {
+                for (int b = 0; b < 6; ++b) Dff(a, b) = D(fr[a], fr[b]);
+                rhs(a) = -D(fr[a], 5);
+            }
+            const Eigen::VectorXcd sf = Dff.partialPivLu().solve(rhs);
+            Eigen::VectorXcd s = Eigen::VectorXcd::Zero(n);
+            for (int a = 0; a < 6; ++a) s(fr[a]) = sf(a);
+            s(5) = 1.0;
+            const cd kp = (D.row(5) * s).value(), kt = -(D.row(0) * s).value();
+            INFO("damping case " << c << ", f = " << f(k));
+            CHECK(std::abs(h.point(k) - kp) < 1e-10 * std::abs(kp));
+            CHECK(std::abs(h.transfer(k) - kt) < 1e-10 * std::abs(kt));
+            CHECK((h.states.col(k) - s).norm() < 1e-10 * s.norm());
+        }
+    }
 }

@@ -128,3 +128,47 @@ TEST_CASE("flexible spring: options (released DOFs, extra nodes) and errors", "[
     o.extra_nodes = {solid.mesh().bottom_seat.front()};
     CHECK_THROWS_WITH(FlexibleSpring(solid, o), Catch::Matchers::Contains("seat"));
 }
+
+TEST_CASE("flexible spring: stress modes at chosen nodes, and all of them on first use", "[flexible]") {
+    const SolidModel& solid = coarse_solid();
+    FlexibleOptions o;
+    o.max_frequency_hz = 0.0;
+    o.mode_count = 3;
+    o.stress_modes = false;  // none at construction
+    const FlexibleSpring f(solid, o);
+    const std::vector<int> nodes = {solid.mesh().nearest_surface_node(7.0, 0.0), 0, solid.mesh().node_count() - 1};
+    const Eigen::MatrixXd at = f.point_stress_modes(nodes);
+    const Eigen::MatrixXd& all = f.stress_modes();  // computed now
+    REQUIRE(all.rows() == 6 * solid.mesh().node_count());
+    REQUIRE(at.rows() == 18);
+    const double scale = all.cwiseAbs().maxCoeff();
+    for (std::size_t p = 0; p < nodes.size(); ++p)
+        CHECK((at.middleRows(6 * p, 6) - all.middleRows(6 * nodes[p], 6)).cwiseAbs().maxCoeff() <= 1e-12 * scale);
+    CHECK_THROWS_WITH(f.point_stress_modes({-1}), Catch::Matchers::Contains("nodes"));
+}
+
+TEST_CASE("flexible spring: K_ii factorized once, on the cross-section split when two domains pay", "[flexible]") {
+    // A mesh above CholmodSolver::kTwoDomainMinRows free DOFs; with two OpenMP threads the
+    // factorization splits, and the split must be the cross-section (METIS only if it failed).
+    SolidMeshOptions mo;
+    mo.section_divisions = 6;
+    mo.segments_per_coil = 24;
+    mo.outer_ring_layers = 0;
+    const SolidModel solid(paper_spring(), mo);
+    REQUIRE(solid.free_dof_count() >= CholmodSolver::kTwoDomainMinRows);
+    FlexibleOptions o;
+    o.max_frequency_hz = 0.0;
+    o.mode_count = 4;
+    o.stress_modes = false;
+    const FlexibleSpring f(solid, o);
+    if (f.reduction().factor_domains == 2) CHECK(f.reduction().partition_used);
+    EigenRequest r;
+    r.count = 4;
+    const SolidModes full = solid.modes(r);
+    for (int j = 0; j < 4; ++j) CHECK(f.frequencies_hz()(j) == Approx(full.eigen.frequencies_hz(j)).epsilon(1e-8));
+    // Released top DOFs (the general path on the whole tied matrices): the released master
+    // DOFs are interior DOFs on the top side of the split, which must still separate.
+    o.interface_master_dofs = {0, 1, 2, 3, 4, 5, 8};
+    const FlexibleSpring g(solid, o);
+    if (g.reduction().factor_domains == 2) CHECK(g.reduction().partition_used);
+}

@@ -28,8 +28,13 @@ Eigen::MatrixXd recovered_von_mises(const Eigen::MatrixXd& components);
 Eigen::MatrixXd recovered_principal(const Eigen::MatrixXd& components);
 
 // Harmonic stress: complex amplitudes A (6 p x nf), physical stress Re(A e^{i phi}).
-// The peak of von Mises and the extreme principal stresses over one cycle, found on
-// `phases` equally spaced phases refined by a parabola through the best three.
+// The peak of von Mises over one cycle is exact (largest eigenvalue of a 2 x 2 quadratic form).
+// The largest principal stress's peak is searched on `phases` equally spaced phases (rounded up
+// to even; one closed-form eigen solve gives two, as s(phi + pi) = -s(phi)), and every sampled
+// peak within cos(pi / phases) of the best is refined by Brent's method to 1e-6 rad: the result is
+// never below cos(pi / phases) of the true peak and equals it unless the envelope has two peaks
+// between neighbouring samples. The least principal stress's trough is minus that peak exactly
+// (s3(phi + pi) = -s1(phi)). Parallel over the columns (OpenMP).
 struct CyclicStress {
     Eigen::MatrixXd von_mises;      // p x nf, max over the cycle
     Eigen::MatrixXd max_principal;  // p x nf, max of s1 over the cycle

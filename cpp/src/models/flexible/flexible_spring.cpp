@@ -29,6 +29,67 @@ std::vector<int> untied_dof_map(const SolidModel& solid) {
     return map;
 }
 
+// The master columns of T^T A T (A over the node DOFs, both triangles stored) for the masters
+// `kept` (indices 0..11, in that order): the free rows (ib, free DOFs x kept) and the master rows
+// (bb). A T_m touches only the seat nodes' columns of A.
+struct TiedBorder {
+    SparseMatrix ib;
+    Eigen::MatrixXd bb;
+};
+
+TiedBorder tied_border(const SolidModel& solid, const SparseMatrix& A, const std::vector<int>& kept) {
+    const SparseMatrix& T = solid.tie_transformation();
+    const int nf = solid.free_dof_count(), nb = static_cast<int>(kept.size());
+    std::vector<Eigen::Triplet<double>> t;
+    for (int k = 0; k < nb; ++k)
+        for (SparseMatrix::InnerIterator it(T, nf + kept[k]); it; ++it) t.emplace_back(it.row(), k, it.value());
+    SparseMatrix Tm(T.rows(), nb);
+    Tm.setFromTriplets(t.begin(), t.end());
+    const SparseMatrix ATm = A * Tm;
+    const std::vector<int> free_index = untied_dof_map(solid);
+    t.clear();
+    for (int k = 0; k < nb; ++k)
+        for (SparseMatrix::InnerIterator it(ATm, k); it; ++it)
+            if (const int j = free_index[it.row()]; j >= 0) t.emplace_back(j, k, it.value());
+    TiedBorder b;
+    b.ib.resize(nf, nb);
+    b.ib.setFromTriplets(t.begin(), t.end());
+    b.bb = Eigen::MatrixXd(SparseMatrix(Tm.transpose() * ATm));
+    return b;
+}
+
+// Two-domain split of the tied model's DOFs for the factorization of K_ii: the wire's
+// cross-section at the vertex station nearest the middle of the free nodes (the cut of the solid
+// model's own K_ff factor, solid_model.cpp). Elements on either side share only its nodes, so it
+// separates exactly, as small as METIS's bisector and without its cost. Its nodes form the
+// separator; the bottom master goes with side 0 and the top master with side 1 (each couples only
+// to the nodes next to its seat). Empty (METIS then) when no station qualifies.
+std::vector<int> cross_section_partition(const SolidModel& solid) {
+    const SolidMesh& mesh = solid.mesh();
+    const std::vector<double>& stations = mesh.stations;
+    const int nf = solid.free_dof_count();
+    const SparseMatrix& T = solid.tie_transformation();
+    if (stations.size() < 3 || nf < 9) return {};
+    std::vector<double> theta(nf);
+    for (int j = 0; j < nf; ++j)
+        for (SparseMatrix::InnerIterator it(T, j); it; ++it) theta[j] = mesh.theta(static_cast<int>(it.row() / 3));
+    std::vector<double> sorted = theta;
+    std::nth_element(sorted.begin(), sorted.begin() + nf / 2, sorted.end());
+    const double middle = sorted[nf / 2];
+    auto next = std::lower_bound(stations.begin() + 1, stations.end() - 1, middle);
+    if (next != stations.begin() + 1 && middle - *(next - 1) < *next - middle) --next;
+    const double cut = *next, tolerance = 1e-9 * (stations.back() - stations.front());
+    std::vector<int> part(solid.reduced_dof_count());
+    int on_cut = 0;
+    for (int j = 0; j < nf; ++j) {
+        part[j] = std::abs(theta[j] - cut) <= tolerance ? 2 : theta[j] < cut ? 0 : 1;
+        on_cut += part[j] == 2;
+    }
+    for (int d : solid.bottom_master_dofs()) part[d] = 0;
+    for (int d : solid.top_master_dofs()) part[d] = 1;
+    return on_cut > 0 ? part : std::vector<int>{};
+}
+
 }  // namespace
 
 FlexibleSpring::FlexibleSpring(const SolidModel& solid, const FlexibleOptions& o, const ProgressCallback& progress)
@@ -74,22 +135,48 @@ FlexibleSpring::FlexibleSpring(const SolidModel& solid, const FlexibleOptions& o
         if (f1 > 0.0 && std::isfinite(f1))
             cbo.initial_mode_guess = static_cast<int>(std::ceil(1.6 * o.max_frequency_hz / f1)) + 4;
     }
+    cbo.partition = cross_section_partition(solid);
     ProgressCallback sub;
     if (progress) sub = [&progress](double f, const std::string& s) { return progress(0.8 * f, s); };
     auto t0 = std::chrono::steady_clock::now();
-    cb_ = craig_bampton(solid.reduced_stiffness(), solid.reduced_mass(), boundary, cbo, sub);
+    if (extra_nodes_.empty() && kept_.size() == 12) {
+        // Interface = the 12 masters: the interior is the solid model's free block, which it holds
+        // already (K_ff, M_ff); only the master columns are formed here.
+        const TiedBorder k = tied_border(solid, solid.stiffness(), kept_), m = tied_border(solid, solid.mass(), kept_);
+        std::vector<int> interior(solid.free_dof_count());
+        for (int j = 0; j < solid.free_dof_count(); ++j) interior[j] = j;
+        cb_ = craig_bampton_blocks(solid.free_stiffness(), solid.free_mass(), k.ib, m.ib, k.bb, m.bb, interior, boundary,
+                                   solid.reduced_dof_count(), cbo, sub);
+    } else {
+        cb_ = craig_bampton(solid.reduced_stiffness(), solid.reduced_mass(), boundary, cbo, sub);
+    }
     timings_.reduction_seconds = seconds_since(t0);
     if (o.stress_modes) {
         t0 = std::chrono::steady_clock::now();
         report_progress(progress, 0.8, "stress modes");
-        std::vector<int> all(solid.mesh().node_count());
-        for (int i = 0; i < static_cast<int>(all.size()); ++i) all[i] = i;
-        const SparseMatrix S = solid.stress_operator(all);
-        const SparseMatrix ST = S * solid.tie_transformation();
-        stress_modes_ = coilspring::stress_modes(ST, cb_.basis);
+        stress_modes();
         timings_.stress_seconds = seconds_since(t0);
     }
     report_progress(progress, 1.0, "flexible model ready");
+}
+
+const Eigen::MatrixXd& FlexibleSpring::stress_modes() const {
+    if (stress_modes_.size() == 0 && size() > 0) {
+        std::vector<int> all(solid_.mesh().node_count());
+        for (int i = 0; i < static_cast<int>(all.size()); ++i) all[i] = i;
+        stress_modes_ = point_stress_modes(all);
+    }
+    return stress_modes_;
+}
+
+Eigen::MatrixXd FlexibleSpring::point_stress_modes(const std::vector<int>& nodes) const {
+    const int n_nodes = solid_.mesh().node_count();
+    for (int node : nodes)
+        if (node < 0 || node >= n_nodes) throw InvalidParameter("nodes", "node " + std::to_string(node) + " outside [0, " + std::to_string(n_nodes) + ")");
+    // (S T) Phi with S the stress operator of these nodes only: a few rows of S T, so the
+    // product touches only the basis rows of the nodes' elements.
+    const SparseMatrix ST = solid_.stress_operator(nodes) * solid_.tie_transformation();
+    return coilspring::stress_modes(ST, cb_.basis);
 }
 
 int FlexibleSpring::master_coordinate(int j) const {

@@ -24,7 +24,8 @@ struct FlexibleOptions {
     std::vector<int> interface_master_dofs;  // kept master DOFs (subset of 0..11); empty = all 12.
                                              // Released ones become interior (free) DOFs.
     std::vector<int> extra_nodes;          // mesh nodes outside the seats kept as interface nodes
-    bool stress_modes = true;              // compute stress modes at every node
+    bool stress_modes = true;              // compute the stress modes at every node now (else on
+                                           // first use of stress_modes(); point_stress_modes() needs none)
 };
 
 struct FlexibleTimings {
@@ -45,8 +46,12 @@ public:
     int master_coordinate(int j) const;
     const std::vector<int>& kept_master_dofs() const { return kept_; }
     const std::vector<int>& extra_nodes() const { return extra_nodes_; }
-    // Stress modes at every node: 6 N x size() (rows node-major, xx yy zz xy yz zx) [Pa per unit s].
-    const Eigen::MatrixXd& stress_modes() const { return stress_modes_; }
+    // Stress modes at every node: 6 N x size() (rows node-major, xx yy zz xy yz zx) [Pa per unit s],
+    // computed on first use unless FlexibleOptions::stress_modes made them at construction.
+    // Not thread-safe on first use.
+    const Eigen::MatrixXd& stress_modes() const;
+    // Stress modes at the given mesh nodes only: 6 n x size() (the same rows of stress_modes()).
+    Eigen::MatrixXd point_stress_modes(const std::vector<int>& nodes) const;
     // Displacements of the given mesh nodes per reduced coordinate: 3 n x size() (node-major).
     Eigen::MatrixXd displacement_rows(const std::vector<int>& nodes) const;
     // Displacements of every node per reduced coordinate: 3 N x size().
@@ -61,7 +66,7 @@ private:
     CraigBamptonReduction cb_;
     std::vector<int> kept_, extra_nodes_;
     std::vector<int> master_coordinate_;
-    Eigen::MatrixXd stress_modes_;
+    mutable Eigen::MatrixXd stress_modes_;
     FlexibleTimings timings_;
 };
 
