@@ -1,129 +1,225 @@
-"""Benchmark of the flexible spring (issue 5) on the paper spring.
+"""Benchmark of the flexible spring (issues 5 and 15) on the paper spring, as a new user runs it.
 
-Prints, for one mesh (default: the solid model's default mesh; --mesh coarse/default/fine or
---element-size):
-  - Craig-Bampton reduction with every fixed-interface mode below 1000 Hz, and the stress modes
-    at every node (target: under 30 s together);
-  - the reduced harmonic analysis 1-200 Hz at 0.5 Hz (target: well under a second);
-  - a 20 s linear sweep 1-200 Hz of the reduced model through the dynamics engine (target:
-    at least 10 times faster than real time), and the sweep estimate vs the harmonic result;
-  - in the same run, Exudyn's Craig-Bampton path (exudyn.FEM.FEMinterface.
-    ComputeHurtyCraigBamptonModes, RBE2 interfaces = our rigid seat ties, scipy sparse LU +
-    ARPACK) on our full K and M with the same two seat node sets and the same mode count, and
-    our reduction time as a ratio to it.
+For each mesh, in a fresh process: ``SolidModel(spec, mesh)``, ``FlexibleModel(solid, fmax=1000)``
+with stress at 3 points, then a 4000-point harmonic curve (1-200 Hz) with the stresses at those
+points; the time of each phase, the whole job and the peak memory (ru_maxrss) of the process.
+Meshes: "a" = 12/28 without the outer ring (~47k DOFs), "medium" (~73k), "fine" (~198k).
 
-Exudyn comes from PyPI: `.venv/bin/pip install exudyn` (the script says so when it is missing;
-scripts/setup.sh does not install it, since only this benchmark needs it).
+Peers in the same run (each in its own process, on the same K and M):
+  - scipy: ``splu`` of K_ii (one factorization), ``eigsh`` shift-invert at sigma = 0 on it for the
+    same number of fixed-interface modes, constraint modes Psi = -K_ii^-1 K_ib on the same factor
+    and M_hat = Phi^T M Phi: the reduction, against ours (``--scipy`` meshes; default fine);
+  - numpy: the 4000-point harmonic of the same reduced model as a loop of dense complex solves
+    (``np.linalg.solve`` per frequency) and as one batched solve, K_p only (no stresses).
 
-    OPENBLAS_NUM_THREADS=2 .venv/bin/python benchmarks/bench_flexible.py [--mesh default] [--no-exudyn]
+Targets (issue 15): whole job < 3 s (a), < 6 s (medium), < 20 s (fine); peak memory < 2 GB at
+fine; our reduction >= 3x faster than the scipy reduction at fine; stress modes <= 20 % of the
+reduction; harmonic with stress at 3 points < 50 ms.
+
+    OPENBLAS_NUM_THREADS=2 .venv/bin/python benchmarks/bench_flexible.py [--mesh a medium fine]
+        [--repeat 3] [--scipy fine] [--sweep]
+
+``--repeat`` runs each mesh's job that many times (fresh processes) and prints each run and the
+median. ``--sweep`` adds the 20 s time-domain sweep of issue 5 (target >= 10x real time).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
+import sys
 import time
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "2")
 
 import numpy as np  # noqa: E402
 
-from coilspring import presets  # noqa: E402
-from coilspring.excitation import LinearSweep  # noqa: E402
-from coilspring.models.flexible import FlexibleModel  # noqa: E402
-from coilspring.workbench.frf import spectral_ratio_stiffness  # noqa: E402
+MESHES = {
+    "a": dict(section_divisions=12, segments_per_coil=28, outer_ring_layers=0),
+    "medium": "medium",
+    "fine": "fine",
+}
+TARGET_JOB = {"a": 3.0, "medium": 6.0, "fine": 20.0}
+FREQUENCIES = np.linspace(1.0, 200.0, 4000)
+FMAX = 1000.0
 
-def build_solid(args, spec):
+
+def _peak_mb():
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _points(spec):
+    from coilspring.models.flexible import StressPoint, default_points
+
+    return default_points(spec) + [StressPoint(1.2, np.pi, "end_coil_outer")]
+
+
+def _solid(label):
+    import coilspring as cs
     from coilspring.models.solid import MeshOptions, SolidModel
 
-    mesh = MeshOptions(element_size=args.element_size) if args.element_size else args.mesh
+    mesh = MESHES[label]
+    return SolidModel(cs.presets.paper(), mesh=MeshOptions(**mesh) if isinstance(mesh, dict) else mesh)
+
+
+def worker_job(label, sweep):
+    import coilspring as cs
+    from coilspring.models.flexible import FlexibleModel
+
+    t_start = time.perf_counter()
+    solid = _solid(label)
+    t_build = time.perf_counter() - t_start
     t0 = time.perf_counter()
-    solid = SolidModel(spec, mesh=mesh)
-    return solid, time.perf_counter() - t0
+    flex = FlexibleModel(solid, fmax=FMAX, points=_points(cs.presets.paper()))
+    t_flex = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    h = flex.harmonic(FREQUENCIES)
+    t_harm = time.perf_counter() - t0
+    t_job = time.perf_counter() - t_start
+    out = {"dofs": int(solid.mesh.statistics["dofs"]), "build": t_build, "flexible": t_flex,
+           "reduction": flex.timings["reduction"], "stress_modes": flex.timings["stress_modes"], "harmonic": t_harm,
+           "job": t_job, "peak_mb": _peak_mb(), "modes": len(flex.frequencies), "size": flex.size,
+           "frequencies": flex.frequencies.tolist(), "kp1": float(h.point[0].real),
+           "vm_peak": float(np.max(h.stress["von_mises"]))}
+    # The harmonic again in the warm process (the first call pays imports and page faults).
+    times = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        flex.harmonic(FREQUENCIES)
+        times.append(time.perf_counter() - t0)
+    out["harmonic_warm"] = float(np.median(times))
+    out["harmonic_peer"] = numpy_harmonic(flex)
+    if sweep:
+        from coilspring.excitation import LinearSweep
+
+        t0 = time.perf_counter()
+        sim = flex.simulate(LinearSweep(amplitude=1e-3, f_start=1.0, f_end=200.0, duration=20.0), sample_rate=2000.0)
+        out["sweep"] = time.perf_counter() - t0
+        out["sweep_steps"] = int(sim.stats["steps"])
+    return out
 
 
-def exudyn_craig_bampton(solid, mode_count):
-    try:
-        import exudyn.FEM as FEM
-    except ImportError:
-        print("exudyn: not installed (.venv/bin/pip install exudyn); skipped")
-        return None
-    fem = FEM.FEMinterface()
-    fem.nodes = {"Position": np.asarray(solid.mesh.nodes)}
-    fem.stiffnessMatrix = solid.stiffness_matrix().tocsr()
-    fem.massMatrix = solid.mass_matrix().tocsr()
-    t0, c0 = time.perf_counter(), time.process_time()
-    fem.ComputeHurtyCraigBamptonModes(boundaryNodesList=[list(solid.mesh.node_sets["bottom_seat"]),
-                                                         list(solid.mesh.node_sets["top_seat"])],
-                                      nEigenModes=mode_count, useSparseSolver=True,
-                                      computationMode=FEM.HCBstaticModeSelection.RBE2,
-                                      excludeRigidBodyMotion=False, verboseMode=False, timerTreshold=10**9)
-    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
-    freqs = np.sqrt(np.abs(np.sort(fem.eigenValues)[:mode_count])) / (2 * np.pi)
-    return seconds, cpu, freqs
+def numpy_harmonic(flex):
+    """The same reduced harmonic problem (bottom fixed, top uz driven, loss factor) in numpy:
+    a loop of dense complex solves, and one batched solve; K_p only."""
+    p, top, _ = flex._prescribed()
+    f = [c for c in range(flex.size) if c not in p]
+    K, M, eta = flex.stiffness, flex.mass, flex.loss_factor
+    Kff, Mff = K[np.ix_(f, f)], M[np.ix_(f, f)]
+    kfd, mfd = K[f, top], M[f, top]
+    w = 2 * np.pi * FREQUENCIES
+    ks = 1.0 + 1j * eta
+    t0 = time.perf_counter()
+    kp_loop = np.empty(len(w), complex)
+    for i, wi in enumerate(w):
+        s = np.linalg.solve(ks * Kff - wi * wi * Mff, -(ks * kfd - wi * wi * mfd))
+        kp_loop[i] = ks * (K[top, top] + K[top, f] @ s) - wi * wi * (M[top, top] + M[top, f] @ s)
+    t_loop = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    D = ks * Kff[None] - (w * w)[:, None, None] * Mff[None]
+    rhs = -(ks * kfd[None] - (w * w)[:, None] * mfd[None])
+    s = np.linalg.solve(D, rhs[..., None])[..., 0]
+    kp_batch = ks * (K[top, top] + s @ K[top, f]) - w * w * (M[top, top] + s @ M[top, f])
+    t_batch = time.perf_counter() - t0
+    ours = flex.harmonic(FREQUENCIES).point
+    return {"loop": t_loop, "batched": t_batch, "kp_deviation": float(np.max(np.abs(kp_loop / ours - 1))),
+            "batch_deviation": float(np.max(np.abs(kp_batch / ours - 1)))}
+
+
+def worker_scipy(label, nq):
+    """The reduction with scipy on our K and M (the tied model; interface = the 12 masters)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as sla
+
+    solid = _solid(label)
+    Kr, Mr = solid.reduced_matrices()
+    nf = solid._core.free_dof_count
+    Kr, Mr = sp.csc_matrix(Kr), sp.csc_matrix(Mr)
+    Kii, Mii = Kr[:nf, :nf].tocsc(), Mr[:nf, :nf].tocsc()
+    Kib, Mib, Mbb = Kr[:nf, nf:].toarray(), Mr[:nf, nf:].toarray(), Mr[nf:, nf:].toarray()
+    t0 = time.perf_counter()
+    lu = sla.splu(Kii)
+    t_factor = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    op = sla.LinearOperator(Kii.shape, matvec=lu.solve, dtype=float)
+    w2, X = sla.eigsh(Kii, k=nq, M=Mii, sigma=0.0, which="LM", OPinv=op)
+    t_eig = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    Psi = -lu.solve(Kib)
+    MPsi = Mii @ Psi + Mib
+    Mhat_bb = Mbb + Mib.T @ Psi + Psi.T @ MPsi
+    Mhat_bq = MPsi.T @ X
+    t_red = time.perf_counter() - t0
+    return {"factor": t_factor, "eigsh": t_eig, "constraint_and_mass": t_red, "total": t_factor + t_eig + t_red,
+            "frequencies": (np.sqrt(np.sort(w2)) / (2 * np.pi)).tolist(), "peak_mb": _peak_mb(),
+            "checksum": float(np.abs(Mhat_bb).sum() + np.abs(Mhat_bq).sum())}
+
+
+def run_worker(*args):
+    env = dict(os.environ)
+    r = subprocess.run([sys.executable, __file__, "--worker", *args], capture_output=True, text=True, env=env)
+    if r.returncode != 0:
+        raise RuntimeError(f"worker {args} failed:\n{r.stdout}\n{r.stderr}")
+    return json.loads(r.stdout.strip().splitlines()[-1])
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--mesh", choices=["coarse", "medium", "fine"], default="medium",
-                    help="solid model mesh (coilspring.models.solid.MESHES; medium = converged, the solid default)")
-    ap.add_argument("--element-size", type=float, default=0.0, help="target element size [m] (overrides --mesh)")
-    ap.add_argument("--fmax", type=float, default=1000.0)
-    ap.add_argument("--sweep-seconds", type=float, default=20.0)
-    ap.add_argument("--no-exudyn", action="store_true")
+    ap.add_argument("--mesh", nargs="+", choices=list(MESHES), default=list(MESHES))
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--scipy", nargs="*", choices=list(MESHES), default=["fine"],
+                    help="meshes on which the scipy reduction runs as a peer (none: --scipy)")
+    ap.add_argument("--sweep", action="store_true", help="also the 20 s sweep through the dynamics engine")
+    ap.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     args = ap.parse_args()
-    spec = presets.paper()
-    print(f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, load average {os.getloadavg()[0]:.2f}")
+    if args.worker:
+        kind, label = args.worker[0], args.worker[1]
+        if kind == "job":
+            print(json.dumps(worker_job(label, args.worker[2] == "1")))
+        else:
+            print(json.dumps(worker_scipy(label, int(args.worker[2]))))
+        return
 
-    solid, t_solid = build_solid(args, spec)
-    st = solid.mesh.statistics
-    print(f"solid model ({args.mesh}): {st['nodes']} nodes, {st['elements']} TET10, {st['dofs']} DOFs, "
-          f"built in {t_solid:.1f} s")
-
-    t0, c0 = time.perf_counter(), time.process_time()
-    flex = FlexibleModel(solid, fmax=args.fmax)
-    t_total, c_total = time.perf_counter() - t0, time.process_time() - c0
-    nq = len(flex.frequencies)
-    print(f"reduction: {nq} fixed-interface modes below {args.fmax:g} Hz + 12 interface DOFs; "
-          f"CB {flex.timings['reduction']:.2f} s, stress modes ({len(flex.mesh_nodes)} nodes x 6) "
-          f"{flex.timings['stress_modes']:.2f} s, total with set-up {t_total:.2f} s wall, {c_total:.2f} s CPU "
-          f"[target < 30 s]")
-    print("  first modes [Hz]: " + ", ".join(f"{f:.1f} ({l[0]})" for f, l in zip(flex.frequencies[:8], flex.mode_labels)))
-
-    f = np.arange(1.0, 200.0 + 1e-9, 0.5)
-    t0 = time.perf_counter()
-    h = flex.harmonic(f)
-    t_h = time.perf_counter() - t0
-    print(f"harmonic: {len(f)} frequencies 1-200 Hz with stresses at {len(flex.point_names)} points in "
-          f"{t_h * 1e3:.1f} ms  [target well under 1 s]; K_p(1 Hz) = {h.point[0].real / 1e3:.1f} kN/m")
-
-    T = args.sweep_seconds
-    sweep = LinearSweep(amplitude=1e-3, f_start=1.0, f_end=200.0, duration=T)
-    t0, c0 = time.perf_counter(), time.process_time()
-    sim = flex.simulate(sweep, sample_rate=2000.0, rtol=1e-6)
-    t_sim, c_sim = time.perf_counter() - t0, time.process_time() - c0
-    print(f"sweep: {T:g} s 1-200 Hz simulated in {t_sim:.2f} s wall (engine {sim.stats['wall_seconds']:.2f} s, "
-          f"{sim.stats['steps']} steps, {c_sim:.2f} s CPU): {T / t_sim:.1f}x real time (wall), {T / c_sim:.1f}x (CPU)  "
-          f"[target >= 10x]")
-    fe = np.arange(5.0, 195.0, 5.0)
-    est = spectral_ratio_stiffness(sim.t, sim.displacement, sim.force_top, frequencies=fe)
-    hv = flex.harmonic(fe, viscous=True)
-    err = np.abs(est.stiffness / hv.point - 1)
-    reso = np.min(np.abs(fe[:, None] - flex.frequencies[None, :]), axis=1) < 5.0
-    print(f"  sweep K_p vs harmonic: max deviation {100 * err[~reso].max():.2f} % away from resonances "
-          f"(> 5 Hz from a mode), {100 * err[reso].max() if reso.any() else 0:.1f} % near them")
-
-    if not args.no_exudyn:
-        r = exudyn_craig_bampton(solid, nq)
-        if r is not None:
-            t_ex, c_ex, f_ex = r
-            dev = np.max(np.abs(f_ex / flex.frequencies - 1))
-            print(f"exudyn ComputeHurtyCraigBamptonModes (RBE2, {nq} modes): {t_ex:.2f} s wall, {c_ex:.2f} s CPU; "
-                  f"frequencies agree with ours to {dev:.1e}")
-            print(f"ratio: our reduction {flex.timings['reduction']:.2f} s / exudyn {t_ex:.2f} s = "
-                  f"{flex.timings['reduction'] / t_ex:.3f} (with stress modes: "
-                  f"{(flex.timings['reduction'] + flex.timings['stress_modes']) / t_ex:.3f}); CPU: ours (all) "
-                  f"{c_total:.2f} s / exudyn {c_ex:.2f} s = {c_total / c_ex:.3f}")
-    print(f"load average at the end {os.getloadavg()[0]:.2f} (2 cores)")
+    print(f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, {os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.2f}; 4000-point harmonic 1-200 Hz, fmax {FMAX:g} Hz, stress at 3 points")
+    for label in args.mesh:
+        runs = [run_worker("job", label, "1" if args.sweep else "0") for _ in range(args.repeat)]
+        med = {k: float(np.median([r[k] for r in runs])) for k in
+               ("build", "reduction", "stress_modes", "flexible", "harmonic", "harmonic_warm", "job", "peak_mb")}
+        r0 = runs[0]
+        print(f"\nmesh {label}: {r0['dofs']} DOFs, {r0['modes']} fixed-interface modes below {FMAX:g} Hz, "
+              f"reduced size {r0['size']}")
+        for i, r in enumerate(runs):
+            print(f"  run {i + 1}: build {r['build']:.2f} s, CB reduction {r['reduction']:.2f} s, stress modes "
+                  f"{r['stress_modes'] * 1e3:.1f} ms, FlexibleModel {r['flexible']:.2f} s, harmonic {r['harmonic'] * 1e3:.1f} ms "
+                  f"(warm {r['harmonic_warm'] * 1e3:.1f} ms), whole job {r['job']:.2f} s, peak {r['peak_mb']:.0f} MB")
+        print(f"  median: build {med['build']:.2f} s, reduction {med['reduction']:.2f} s, stress modes "
+              f"{med['stress_modes'] * 1e3:.1f} ms ({100 * med['stress_modes'] / med['reduction']:.2f} % of the reduction, "
+              f"target <= 20 %), harmonic {med['harmonic'] * 1e3:.1f} ms / warm {med['harmonic_warm'] * 1e3:.1f} ms "
+              f"[target < 50 ms], whole job {med['job']:.2f} s [target < {TARGET_JOB[label]:g} s: "
+              f"{'met' if med['job'] < TARGET_JOB[label] else 'MISSED'}], peak memory {med['peak_mb']:.0f} MB"
+              + (f" [target < 2048 MB: {'met' if med['peak_mb'] < 2048 else 'MISSED'}]" if label == "fine" else ""))
+        hp = r0["harmonic_peer"]
+        print(f"  numpy peer, same reduced model, K_p only: loop of solves {hp['loop'] * 1e3:.1f} ms, batched "
+              f"{hp['batched'] * 1e3:.1f} ms (K_p agrees with ours to {hp['kp_deviation']:.1e} / "
+              f"{hp['batch_deviation']:.1e}); ours with stresses (warm) / loop = "
+              f"{med['harmonic_warm'] / hp['loop']:.3f}")
+        if args.sweep:
+            print(f"  sweep 20 s: {np.median([r['sweep'] for r in runs]):.2f} s -> "
+                  f"{20.0 / np.median([r['sweep'] for r in runs]):.1f}x real time [target >= 10x]")
+        if label in (args.scipy or []):
+            s = run_worker("scipy", label, str(r0["modes"]))
+            dev = np.max(np.abs(np.array(s["frequencies"]) / np.array(r0["frequencies"]) - 1))
+            print(f"  scipy reduction (splu + eigsh on it + constraint modes + M_hat): factor {s['factor']:.2f} s, "
+                  f"eigsh {s['eigsh']:.2f} s, rest {s['constraint_and_mass']:.2f} s, total {s['total']:.2f} s, "
+                  f"peak {s['peak_mb']:.0f} MB; frequencies agree to {dev:.1e}")
+            ratio = s["total"] / med["reduction"]
+            print(f"  ratio scipy / ours (reduction, our median): {ratio:.2f}x [target >= 3x: "
+                  f"{'met' if ratio >= 3 else 'MISSED'}]")
+    print(f"\nload average at the end {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

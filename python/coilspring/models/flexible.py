@@ -14,6 +14,7 @@ this module composes it. docs/flexible.md describes the choices (damping, points
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
@@ -28,6 +29,9 @@ from coilspring.results import HarmonicResponse, Modes, SimulationResult, freque
 MASTER_DOFS = ("bottom_ux", "bottom_uy", "bottom_uz", "bottom_rx", "bottom_ry", "bottom_rz",
                "top_ux", "top_uy", "top_uz", "top_rx", "top_ry", "top_rz")
 BOTTOM_UZ, TOP_UZ = 2, 8
+#: Phases per cycle sampled for the principal-stress peaks of harmonic results (each sampled
+#: peak is then refined; modal_stress.hpp).
+CYCLE_SAMPLES = 24
 #: File format tag written by :meth:`FlexibleModel.save`.
 FILE_FORMAT = "coilspring.models.flexible/1"
 
@@ -147,10 +151,13 @@ class FlexibleModel:
         self.spec = _python_spec(solid_model, spec)
         fmax = float(fmax) if fmax is not None else 0.0
         kept = [] if interface_dofs is None else [self._master_index(d) for d in interface_dofs]
+        # Stress modes only where they are needed (the points; VTU export recovers its one
+        # static field directly): the all-node modes of the C++ model stay uncomputed.
         self._flex = _core.FlexibleSpring(core, max_frequency_hz=fmax, mode_count=int(mode_count or 0),
                                           interface_master_dofs=kept, extra_nodes=[int(n) for n in extra_nodes],
-                                          stress_modes=True, progress=progress)
+                                          stress_modes=False, progress=progress)
         self._solid_model = solid_model
+        self._solid = core
         self.fmax = fmax
         self.mass = np.array(self._flex.mass)
         self.stiffness = np.array(self._flex.stiffness)
@@ -159,7 +166,7 @@ class FlexibleModel:
         self.extra_nodes = np.asarray(self._flex.extra_nodes, dtype=np.int64)
         self.interface_count = int(self._flex.interface_count)
         self._set_damping(modal_ratio, loss_factor)
-        self.timings = {"reduction": self._flex.reduction_seconds, "stress_modes": self._flex.stress_seconds}
+        self.timings = {"reduction": self._flex.reduction_seconds, "stress_modes": 0.0}
         self.mesh_nodes = np.array(self._flex.nodes)
         self.mesh_elements = np.array(self._flex.elements, dtype=np.int64)
         energies = self._flex.mode_energies()
@@ -202,10 +209,20 @@ class FlexibleModel:
         self.points = pts
         self.point_names = [p.label() for p in pts]
         self.point_nodes = np.asarray(nodes, dtype=np.int64)
-        modes = self._flex.stress_modes
-        self.point_stress_modes = np.array(_core.select_points(modes, self.point_nodes.astype(np.int32)))
+        t0 = time.perf_counter()
+        self.point_stress_modes = self._point_stress_modes(self.point_nodes)
+        self.timings["stress_modes"] = time.perf_counter() - t0
+
+    def _point_stress_modes(self, nodes) -> np.ndarray:
+        """Stress modes (S T) Phi at the given nodes only, 6 per node x size: the rows of S T for
+        those nodes are sparse (their elements' DOFs), so this reads only those rows of Phi."""
+        S = self._solid.stress_operator([int(n) for n in nodes])
+        ST = (S @ self._solid.tie_transformation()).tocsr()
+        basis = self._flex.reduction.basis  # a view of the C++ basis (no copy)
+        return np.ascontiguousarray(ST @ basis)
 
     _flex = None
+    _solid = None
 
     # ------------------------------------------------------------- coordinates
     @property
@@ -272,7 +289,7 @@ class FlexibleModel:
         p, top, bottom = self._prescribed()
         h = _core.harmonic_reduced(self.mass, self.stiffness, C, eta, p, top, bottom, f, progress)
         amplitudes = self.point_stress_modes @ np.asarray(h.states)
-        cyc = _core.cyclic_stress(amplitudes)
+        cyc = _core.cyclic_stress(amplitudes, CYCLE_SAMPLES)
         stress = {"von_mises": np.array(cyc.von_mises), "max_principal": np.array(cyc.max_principal),
                   "min_principal": np.array(cyc.min_principal)}
         return HarmonicResponse(frequencies=f, point=np.array(h.point), transfer=np.array(h.transfer), stress=stress)
@@ -285,7 +302,7 @@ class FlexibleModel:
         f = np.asarray(frequencies, dtype=float).ravel()
         eta = self.loss_factor if loss_factor is None else float(loss_factor)
         h = _core.full_order_harmonic(self._flex, eta, f, [int(n) for n in self.point_nodes], progress)
-        cyc = _core.cyclic_stress(np.asarray(h.stress))
+        cyc = _core.cyclic_stress(np.asarray(h.stress), CYCLE_SAMPLES)
         stress = {"von_mises": np.array(cyc.von_mises), "max_principal": np.array(cyc.max_principal),
                   "min_principal": np.array(cyc.min_principal)}
         return HarmonicResponse(frequencies=f, point=np.array(h.response.point),
@@ -495,9 +512,10 @@ class FlexibleModel:
                 raise InvalidParameterError(f"modes: indices must be in 0..{len(self.frequencies) - 1}")
             data[f"mode{int(j) + 1}_{self.frequencies[int(j)]:.1f}Hz"] = U[:, nb + int(j)].reshape(n, 3)
         s = self.static_state(static_displacement)
-        data["static_displacement"] = (U @ s).reshape(n, 3)
-        comp = np.asarray(self._flex.stress_modes) @ s
-        data["static_stress"] = comp.reshape(n, 6)
+        u = U @ s
+        data["static_displacement"] = u.reshape(n, 3)
+        comp = np.asarray(self._solid.nodal_stress(u))  # = stress modes x s, for this one state
+        data["static_stress"] = comp
         data["static_von_mises"] = np.asarray(_core.recovered_von_mises(comp.reshape(-1, 1))).ravel()
         mesh = meshio.Mesh(self.mesh_nodes, [("tetra10", self.mesh_elements)], point_data=data)
         path = Path(path)
