@@ -69,21 +69,22 @@ def worker_job(label, sweep):
     import coilspring as cs
     from coilspring.models.flexible import FlexibleModel
 
-    t_start = time.perf_counter()
+    t_start, c_start = time.perf_counter(), time.process_time()
     solid = _solid(label)
-    t_build = time.perf_counter() - t_start
-    t0 = time.perf_counter()
+    t_build, c_build = time.perf_counter() - t_start, time.process_time() - c_start
+    t0, c0 = time.perf_counter(), time.process_time()
     flex = FlexibleModel(solid, fmax=FMAX, points=_points(cs.presets.paper()))
-    t_flex = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    t_flex, c_flex = time.perf_counter() - t0, time.process_time() - c0
+    t0, c0 = time.perf_counter(), time.process_time()
     h = flex.harmonic(FREQUENCIES)
-    t_harm = time.perf_counter() - t0
-    t_job = time.perf_counter() - t_start
+    t_harm, c_harm = time.perf_counter() - t0, time.process_time() - c0
+    t_job, c_job = time.perf_counter() - t_start, time.process_time() - c_start
     out = {"dofs": int(solid.mesh.statistics["dofs"]), "build": t_build, "flexible": t_flex,
            "reduction": flex.timings["reduction"], "stress_modes": flex.timings["stress_modes"], "harmonic": t_harm,
            "job": t_job, "peak_mb": _peak_mb(), "modes": len(flex.frequencies), "size": flex.size,
            "frequencies": flex.frequencies.tolist(), "kp1": float(h.point[0].real),
-           "vm_peak": float(np.max(h.stress["von_mises"]))}
+           "vm_peak": float(np.max(h.stress["von_mises"])),
+           "cpu": {"build": c_build, "flexible": c_flex, "harmonic": c_harm, "job": c_job}}
     # The harmonic again in the warm process (the first call pays imports and page faults).
     times = []
     for _ in range(5):
@@ -112,20 +113,22 @@ def numpy_harmonic(flex):
     kfd, mfd = K[f, top], M[f, top]
     w = 2 * np.pi * FREQUENCIES
     ks = 1.0 + 1j * eta
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     kp_loop = np.empty(len(w), complex)
     for i, wi in enumerate(w):
         s = np.linalg.solve(ks * Kff - wi * wi * Mff, -(ks * kfd - wi * wi * mfd))
         kp_loop[i] = ks * (K[top, top] + K[top, f] @ s) - wi * wi * (M[top, top] + M[top, f] @ s)
-    t_loop = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    t_loop, c_loop = time.perf_counter() - t0, time.process_time() - c0
+    t0, c0 = time.perf_counter(), time.process_time()
     D = ks * Kff[None] - (w * w)[:, None, None] * Mff[None]
     rhs = -(ks * kfd[None] - (w * w)[:, None] * mfd[None])
     s = np.linalg.solve(D, rhs[..., None])[..., 0]
     kp_batch = ks * (K[top, top] + s @ K[top, f]) - w * w * (M[top, top] + s @ M[top, f])
-    t_batch = time.perf_counter() - t0
+    t_batch, c_batch = time.perf_counter() - t0, time.process_time() - c0
+    t0, c0 = time.perf_counter(), time.process_time()
     ours = flex.harmonic(FREQUENCIES).point
-    return {"loop": t_loop, "batched": t_batch, "kp_deviation": float(np.max(np.abs(kp_loop / ours - 1))),
+    t_ours, c_ours = time.perf_counter() - t0, time.process_time() - c0
+    return {"loop": t_loop, "batched": t_batch, "ours": t_ours, "cpu_loop": c_loop, "cpu_batched": c_batch, "cpu_ours": c_ours, "kp_deviation": float(np.max(np.abs(kp_loop / ours - 1))),
             "batch_deviation": float(np.max(np.abs(kp_batch / ours - 1)))}
 
 
@@ -140,6 +143,7 @@ def worker_scipy(label, nq):
     Kr, Mr = sp.csc_matrix(Kr), sp.csc_matrix(Mr)
     Kii, Mii = Kr[:nf, :nf].tocsc(), Mr[:nf, :nf].tocsc()
     Kib, Mib, Mbb = Kr[:nf, nf:].toarray(), Mr[:nf, nf:].toarray(), Mr[nf:, nf:].toarray()
+    c_start = time.process_time()
     t0 = time.perf_counter()
     lu = sla.splu(Kii)
     t_factor = time.perf_counter() - t0
@@ -153,7 +157,7 @@ def worker_scipy(label, nq):
     Mhat_bb = Mbb + Mib.T @ Psi + Psi.T @ MPsi
     Mhat_bq = MPsi.T @ X
     t_red = time.perf_counter() - t0
-    return {"factor": t_factor, "eigsh": t_eig, "constraint_and_mass": t_red, "total": t_factor + t_eig + t_red,
+    return {"cpu": time.process_time() - c_start, "factor": t_factor, "eigsh": t_eig, "constraint_and_mass": t_red, "total": t_factor + t_eig + t_red,
             "frequencies": (np.sqrt(np.sort(w2)) / (2 * np.pi)).tolist(), "peak_mb": _peak_mb(),
             "checksum": float(np.abs(Mhat_bb).sum() + np.abs(Mhat_bq).sum())}
 
@@ -193,6 +197,10 @@ def main():
         print(f"\nmesh {label}: {r0['dofs']} DOFs, {r0['modes']} fixed-interface modes below {FMAX:g} Hz, "
               f"reduced size {r0['size']}")
         for i, r in enumerate(runs):
+            if "cpu" in r:
+                c = r["cpu"]
+                print(f"  run {i + 1} CPU time (all threads): build {c['build']:.2f} s, FlexibleModel {c['flexible']:.2f} s, "
+                      f"harmonic {c['harmonic'] * 1e3:.1f} ms, whole job {c['job']:.2f} s")
             print(f"  run {i + 1}: build {r['build']:.2f} s, CB reduction {r['reduction']:.2f} s, stress modes "
                   f"{r['stress_modes'] * 1e3:.1f} ms, FlexibleModel {r['flexible']:.2f} s, harmonic {r['harmonic'] * 1e3:.1f} ms "
                   f"(warm {r['harmonic_warm'] * 1e3:.1f} ms), whole job {r['job']:.2f} s, peak {r['peak_mb']:.0f} MB")
@@ -207,6 +215,9 @@ def main():
               f"{hp['batched'] * 1e3:.1f} ms (K_p agrees with ours to {hp['kp_deviation']:.1e} / "
               f"{hp['batch_deviation']:.1e}); ours with stresses (warm) / loop = "
               f"{med['harmonic_warm'] / hp['loop']:.3f}")
+        if "cpu_loop" in hp:
+            print(f"    same run, CPU time: numpy loop {hp['cpu_loop'] * 1e3:.1f} ms, batched {hp['cpu_batched'] * 1e3:.1f} ms, "
+                  f"ours with stresses {hp['cpu_ours'] * 1e3:.1f} ms (wall {hp['ours'] * 1e3:.1f} ms)")
         if args.sweep:
             print(f"  sweep 20 s: {np.median([r['sweep'] for r in runs]):.2f} s -> "
                   f"{20.0 / np.median([r['sweep'] for r in runs]):.1f}x real time [target >= 10x]")
@@ -219,6 +230,10 @@ def main():
             ratio = s["total"] / med["reduction"]
             print(f"  ratio scipy / ours (reduction, our median): {ratio:.2f}x [target >= 3x: "
                   f"{'met' if ratio >= 3 else 'MISSED'}]")
+            if "cpu" in r0:
+                c_ours = float(np.median([r["cpu"]["flexible"] for r in runs]))
+                print(f"    CPU time: scipy reduction {s['cpu']:.2f} s, our whole FlexibleModel (reduction, stress "
+                      f"modes, labels) {c_ours:.2f} s: {s['cpu'] / c_ours:.2f}x")
     print(f"\nload average at the end {os.getloadavg()[0]:.2f}")
 
 

@@ -123,6 +123,8 @@ void bind_flexible_spring(py::module_& m) {
         .def_property_readonly("kept_master_dofs", &FlexibleSpring::kept_master_dofs)
         .def_property_readonly("extra_nodes", &FlexibleSpring::extra_nodes)
         .def_property_readonly("stress_modes", &FlexibleSpring::stress_modes, py::return_value_policy::reference_internal)
+        .def("point_stress_modes", &FlexibleSpring::point_stress_modes, py::arg("nodes"),
+             py::call_guard<py::gil_scoped_release>())
         .def("displacement_rows", &FlexibleSpring::displacement_rows, py::arg("nodes"))
         .def("displacement_basis", &FlexibleSpring::displacement_basis, py::call_guard<py::gil_scoped_release>())
         .def("mode_energies", &FlexibleSpring::mode_energies)

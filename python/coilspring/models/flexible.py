@@ -214,12 +214,9 @@ class FlexibleModel:
         self.timings["stress_modes"] = time.perf_counter() - t0
 
     def _point_stress_modes(self, nodes) -> np.ndarray:
-        """Stress modes (S T) Phi at the given nodes only, 6 per node x size: the rows of S T for
-        those nodes are sparse (their elements' DOFs), so this reads only those rows of Phi."""
-        S = self._solid.stress_operator([int(n) for n in nodes])
-        ST = (S @ self._solid.tie_transformation()).tocsr()
-        basis = self._flex.reduction.basis  # a view of the C++ basis (no copy)
-        return np.ascontiguousarray(ST @ basis)
+        """Stress modes (S_p T) Phi at the given nodes only (C++; 6 rows per node x size): S_p T
+        has a few hundred entries per node, so this reads only those rows of Phi."""
+        return np.array(self._flex.point_stress_modes([int(n) for n in nodes]))
 
     _flex = None
     _solid = None
