@@ -156,6 +156,54 @@ void bind_solid(py::module_& m) {
         .def("surface_stress", [](const SolidModel& s, double theta, double psi, const Eigen::VectorXd& u) {
             return Eigen::VectorXd(s.surface_stress(theta, psi, u));
         })
+        .def("surface_stress_in_element", [](const SolidModel& s, double theta, double psi, const Eigen::VectorXd& u) {
+            return Eigen::VectorXd(s.surface_stress_in_element(theta, psi, u));
+        })
+        .def("surface_point", [](const SolidModel& s, double theta, double psi) {
+            const SurfacePoint sp = s.surface_point(theta, psi);
+            py::dict d;
+            d["theta"] = sp.theta;
+            d["psi"] = sp.psi;
+            d["position"] = Eigen::VectorXd(sp.position);
+            d["element"] = sp.element;
+            d["xi"] = Eigen::VectorXd(sp.xi);
+            d["nodes"] = Eigen::VectorXi(sp.nodes);
+            d["weights"] = Eigen::VectorXd(sp.weights);
+            d["axis"] = Eigen::VectorXd(sp.axis);
+            d["normal"] = Eigen::VectorXd(sp.normal);
+            d["hoop"] = Eigen::VectorXd(sp.hoop);
+            return d;
+        }, py::arg("theta"), py::arg("psi"))
+        .def(
+            "apply_preload",
+            [](SolidModel& s, const std::string& target, double value, int steps, double tolerance,
+               int max_iterations, py::object progress) {
+                PreloadRequest r;
+                if (target == "force") r.target = PreloadRequest::Target::force;
+                else if (target != "displacement")
+                    throw InvalidParameter("preload", "the target must be 'displacement' or 'force'");
+                r.value = value;
+                r.steps = steps;
+                r.tolerance = tolerance;
+                r.max_iterations = max_iterations;
+                auto cb = wrap_progress(progress);
+                PreloadResult res;
+                {
+                    py::gil_scoped_release release;
+                    res = s.apply_preload(r, cb);
+                }
+                py::dict d;
+                d["displacement"] = res.displacement;
+                d["force"] = res.force;
+                d["steps"] = res.steps;
+                d["iterations"] = res.iterations;
+                d["path_displacement"] = res.path_displacement;
+                d["path_force"] = res.path_force;
+                d["displacement_field"] = py::cast(std::move(res.u_full));
+                return d;
+            },
+            py::arg("target"), py::arg("value"), py::arg("steps") = 4, py::arg("tolerance") = 1e-9,
+            py::arg("max_iterations") = 25, py::arg("progress") = py::none())
         .def("export_vtu", [](const SolidModel& s, const std::string& path,
                               const std::map<std::string, Eigen::MatrixXd>& fields) {
             write_vtu(path, s.mesh(), fields);

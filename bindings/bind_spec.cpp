@@ -101,7 +101,11 @@ void bind_spec(py::module_& m) {
         .def_readonly("axial", &ModeEnergy::axial)
         .def_readonly("twist", &ModeEnergy::twist)
         .def_readonly("lateral", &ModeEnergy::lateral)
-        .def_readonly("label", &ModeEnergy::label);
+        .def_readonly("label", &ModeEnergy::label)
+        .def_readonly("mixed", &ModeEnergy::mixed)
+        .def_readonly("windows", &ModeEnergy::windows);
+    m.attr("MIXED_BELOW") = kMixedBelow;
     m.def("classify_mode", &classify_mode, py::arg("positions"), py::arg("theta"), py::arg("translations"),
-          py::arg("masses"));
+          py::arg("masses"), py::arg("free_begin") = -std::numeric_limits<double>::infinity(),
+          py::arg("free_end") = std::numeric_limits<double>::infinity());
 }

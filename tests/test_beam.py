@@ -22,7 +22,11 @@ def test_modes_match_the_exact_model_and_are_labelled(paper_beam, paper_wave):
     # 40 elements per coil: second-order chord error of about 0.5 % (docs/validation.md)
     np.testing.assert_allclose(m.frequencies, exact, rtol=1e-2)
     assert m.labels[0] == "expansion" and {"twist", "bending"} <= set(m.labels[:4])
-    assert m.labels == paper_wave.modes(8).labels
+    # Labels agree wherever they are clear; a mode flagged mixed (largest share < 0.6: mode 8,
+    # twist 0.49 against bending 0.50) is a near tie that may fall either way (docs/modes.md).
+    w = paper_wave.modes(8)
+    assert m.mixed == w.mixed
+    assert [l for l, x in zip(m.labels, m.mixed) if not x] == [l for l, x in zip(w.labels, w.mixed) if not x]
     # mass-orthonormal shapes over the free DOFs
     M = paper_beam.mass_matrix()[: m.shapes.shape[0], : m.shapes.shape[0]]
     np.testing.assert_allclose(m.shapes.T @ (M @ m.shapes), np.eye(8), atol=1e-8)

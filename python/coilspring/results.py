@@ -10,6 +10,8 @@ from coilspring.errors import InvalidParameterError
 
 #: Movement types of constrained modes.
 MODE_TYPES = ("expansion", "twist", "bending")
+#: A mode whose largest energy share is below this is flagged mixed (docs/modes.md).
+MIXED_BELOW = 0.6
 
 
 @dataclass
@@ -18,7 +20,10 @@ class Modes:
 
     frequencies: Hz, ascending. labels: one of MODE_TYPES per mode. shapes: model DOFs x
     modes (mass-normalised where the model has a mass matrix), or None. energy_fractions:
-    modes x 3 (axial, twist about the axis, lateral) share of kinetic energy, or None.
+    modes x 3 shares of the kinetic energy of the turns' rigid-body motion: expansion (axial
+    translation), twist (rotation about the axis), bending (lateral translation plus tilt), or
+    None (docs/modes.md). The label is the largest share; :attr:`mixed` flags the modes whose
+    largest share is below MIXED_BELOW.
     """
 
     frequencies: np.ndarray
@@ -28,6 +33,19 @@ class Modes:
 
     def __len__(self) -> int:
         return len(self.frequencies)
+
+    @property
+    def shares(self) -> Optional[np.ndarray]:
+        """modes x 3 energy shares (expansion, twist, bending), or None: energy_fractions."""
+        return None if self.energy_fractions is None else np.asarray(self.energy_fractions, dtype=float)
+
+    @property
+    def mixed(self) -> List[bool]:
+        """Per mode: True when its largest energy share is below MIXED_BELOW (False where a
+        model reports no shares)."""
+        if self.energy_fractions is None:
+            return [False] * len(self.labels)
+        return [bool(row.max() < MIXED_BELOW) for row in np.atleast_2d(np.asarray(self.energy_fractions, dtype=float))]
 
     def of_type(self, label: str) -> np.ndarray:
         """Frequencies of the modes with this movement type."""

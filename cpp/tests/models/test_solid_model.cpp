@@ -239,3 +239,71 @@ TEST_CASE("Solid model: torsion stress on the inner side against the Bergstrasse
     CHECK_THROWS_AS(model.surface_stress(-1.0, 0.0, k.axial_case.displacement), InvalidParameter);
     CHECK_THROWS_AS(model.nodal_stress(Eigen::VectorXd::Zero(5)), InvalidParameter);
 }
+
+TEST_CASE("Solid model: a surface point is located in its element, with the gauge frame", "[solid]") {
+    const SolidModel& model = coarse_paper();
+    const SolidMesh& mesh = model.mesh();
+    for (double coils : {1.2, 2.3, 3.4}) {
+        for (double psi : {0.0, 0.7, kPi}) {
+            const SurfacePoint sp = model.surface_point(2 * kPi * coils, psi);
+            // The shape functions reproduce the point (isoparametric map inverted by Newton).
+            Eigen::Vector3d x = Eigen::Vector3d::Zero();
+            for (int k = 0; k < 10; ++k) x += sp.weights(k) * mesh.nodes.row(sp.nodes(k)).transpose();
+            CHECK((x - sp.position).norm() < 1e-10 * mesh.radius);
+            CHECK(sp.weights.sum() == Approx(1.0).epsilon(1e-12));
+            // The point is on the wire surface, the frame orthonormal and right-handed.
+            const Eigen::Vector3d c = Centerline(model.spec()).position(sp.theta);
+            CHECK((sp.position - c).norm() == Approx(mesh.radius).epsilon(1e-12));
+            CHECK(std::abs(sp.axis.dot(sp.normal)) < 1e-12);
+            CHECK(sp.axis.cross(sp.hoop).dot(sp.normal) == Approx(1.0).epsilon(1e-12));
+            CHECK((sp.position - c).normalized().dot(sp.normal) == Approx(1.0).epsilon(1e-12));
+        }
+    }
+    // The interpolated stress is the weighted nodal stress of the element's nodes.
+    const StaticStiffness k = model.static_stiffness();
+    const SurfacePoint sp = model.surface_point(2 * kPi * 1.2, 0.0);
+    const StressRows s = model.nodal_stress(k.axial_case.displacement);
+    Eigen::Matrix<double, 6, 1> sum = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int q = 0; q < 10; ++q) sum += sp.weights(q) * s.row(sp.nodes(q)).transpose();
+    const auto direct = model.surface_stress(sp.theta, 0.0, k.axial_case.displacement);
+    CHECK((sum - direct).norm() < 1e-10 * direct.norm());
+    CHECK_THROWS_AS(model.surface_point(-1.0, 0.0), InvalidParameter);
+    CHECK_THROWS_AS(model.surface_point(1.0, NAN), InvalidParameter);
+}
+
+TEST_CASE("Solid model: preload by nonlinear statics, its small-deflection limit and force target", "[solid][preload]") {
+    const SpringSpec spec = paper_spring();
+    const SolidMeshOptions o = mesh_options(6, 16);
+    const double k = SolidModel(spec, o).static_stiffness().axial;
+    // A tiny deflection: the geometric terms are of relative size delta / (coil radius), so
+    // F / (k delta) = 1 to that order.
+    SolidModel tiny(spec, o);
+    const double delta = 1e-6;
+    PreloadRequest r;
+    r.value = delta;
+    r.steps = 1;
+    const PreloadResult& p = tiny.apply_preload(r);
+    CHECK(p.displacement == delta);
+    CHECK(p.force / (k * delta) == Approx(1.0).epsilon(1e-3));
+    CHECK(tiny.static_stiffness().axial == Approx(k).epsilon(1e-3));  // tangent ~ linear K
+    CHECK_THROWS_AS(tiny.apply_preload(r), InvalidParameter);          // once per model
+    // A real preload (30 mm) by deflection, then by its force: the same state.
+    SolidModel by_deflection(spec, o), by_force(spec, o);
+    r.value = 0.03;
+    r.steps = 3;
+    const PreloadResult& a = by_deflection.apply_preload(r);
+    CHECK(a.steps == 3);
+    CHECK(a.path_force.size() == 3);
+    CHECK(a.path_force[0] < a.path_force[1]);
+    CHECK(a.force == Approx(k * 0.03).epsilon(0.05));
+    PreloadRequest rf;
+    rf.target = PreloadRequest::Target::force;
+    rf.value = a.force;
+    const PreloadResult& b = by_force.apply_preload(rf);
+    CHECK(std::abs(b.force - a.force) <= 1e-9 * a.force * 10);
+    CHECK(b.displacement == Approx(a.displacement).epsilon(1e-7));
+    PreloadRequest bad;
+    bad.value = -1.0;
+    SolidModel other(spec, o);
+    CHECK_THROWS_AS(other.apply_preload(bad), InvalidParameter);
+}

@@ -1,6 +1,8 @@
 """The subcommands of `coilspring` (the parser is in cli.py). Each composes the public API only."""
 from __future__ import annotations
 
+import sys
+
 import json
 from pathlib import Path
 
@@ -56,7 +58,10 @@ def _print_spec(spec):
 
 def _build(name, spec, args, cache=None):
     with step(f"{name} build", enabled=not args.quiet) as bar:
-        return registry.build(name, spec, args.mesh, progress=bar, cache=cache).model
+        built = registry.build(name, spec, args.mesh, progress=bar, cache=cache, preload=getattr(args, "preload", None))
+    if getattr(args, "preload", None) and name not in registry.PRELOAD_MODELS and not args.quiet:
+        print(f"note: --preload: the {name} model has no preload; it is computed unloaded", file=sys.stderr)
+    return built.model
 
 
 def _built_models(names, spec, args):
@@ -95,7 +100,8 @@ def report(args) -> int:
     out = Path(args.out or f"coilspring-report-{spec.name}")
     print(f"\nModels: {', '.join(models)} (mesh level {args.mesh}); writing {out}/")
     result = build_report(spec, out, models=models, mesh=args.mesh, quiet=args.quiet,
-                          sweep=SweepSettings(duration=args.sweep_duration), simulate=not args.no_sweep)
+                          sweep=SweepSettings(duration=args.sweep_duration), simulate=not args.no_sweep,
+                          preload=args.preload)
     missing = [s.name for s in result.sections if not s.available]
     problems = [(s.name, v, m) for s in result.sections for v, m in s.problems.items()]
     print(f"\nStatic stiffness (reference: {result.reference or 'none'})")
@@ -120,13 +126,19 @@ def modes(args) -> int:
     for name, model in _built_models(registry.parse_model_list(args.models), spec, args):
         with step(f"{name} modes", enabled=not args.quiet) as bar:
             m = registry.MODELS[name].modes(model, args.count, bar)
-        rows += [(name, i + 1, float(f), l) for i, (f, l) in enumerate(zip(m.frequencies[: args.count], m.labels))]
+        shares = m.shares
+        rows += [(name, i + 1, float(f), l,
+                  *(("", "", "") if shares is None else tuple(round(float(x), 4) for x in shares[i])),
+                  int(m.mixed[i]))
+                 for i, (f, l) in enumerate(zip(m.frequencies[: args.count], m.labels))]
     print(f"\nConstrained modes of '{spec.name}' (both seats fixed)")
-    print(f"  {'model':<10} {'mode':>4} {'f [Hz]':>10}  type")
-    for name, i, f, l in rows:
-        print(f"  {name:<10} {i:>4} {f:>10.2f}  {l}")
+    print(f"  {'model':<10} {'mode':>4} {'f [Hz]':>10}  type       shares: axial twist bending")
+    for name, i, f, l, se, st, sb, mixed in rows:
+        share = "" if se == "" else f"{se:13.2f} {st:5.2f} {sb:7.2f}"
+        print(f"  {name:<10} {i:>4} {f:>10.2f}  {l:<10} {share}{'  mixed' if mixed else ''}")
     if args.csv:
-        _write_table(args.csv, ["model", "mode", "frequency_hz", "type"], rows)
+        _write_table(args.csv, ["model", "mode", "frequency_hz", "type", "expansion_share", "twist_share",
+                                "bending_share", "mixed"], rows)
     return 0
 
 

@@ -229,7 +229,8 @@ BeamModes BeamModel::modes(int count, double max_frequency_hz, const ProgressCal
     out.residuals = sol.residuals;
     const Eigen::VectorXd masses = node_masses();
     for (Eigen::Index j = 0; j < sol.vectors.cols(); ++j)
-        out.energies.push_back(classify_mode(positions_, theta_, node_translations(sol.vectors.col(j)), masses));
+        out.energies.push_back(classify_mode(positions_, theta_, node_translations(sol.vectors.col(j)), masses,
+                                            centerline_.bottom_end_zone_end(), centerline_.top_end_zone_begin()));
     return out;
 }
 

@@ -122,7 +122,7 @@ std::vector<ModeEnergy> FlexibleSpring::mode_energies() const {
     for (Eigen::Index j = 0; j < cb_.mode_count(); ++j) {
         const Eigen::VectorXd u = solid_.tie_transformation() * cb_.basis.col(nb + j);
         const Eigen::MatrixXd t = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(u.data(), n, 3);
-        out.push_back(classify_mode(solid_.mesh().nodes, solid_.mesh().theta, t, solid_.nodal_masses()));
+        out.push_back(solid_.classify(t));
     }
     return out;
 }

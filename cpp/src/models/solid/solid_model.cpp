@@ -7,7 +7,9 @@
 
 #include "coilspring/common/errors.hpp"
 #include "coilspring/modal/mode_labels.hpp"
+#include "coilspring/spring/centerline.hpp"
 #include "coilspring/models/solid/solid_assembly.hpp"
+#include "coilspring/models/solid/tet10.hpp"
 
 namespace coilspring {
 namespace {
@@ -175,7 +177,7 @@ SolidModes SolidModel::modes(const EigenRequest& request, const ProgressCallback
             m.shapes.col(j) = expand(Eigen::VectorXd(m.eigen.vectors.col(j)));
             const Eigen::MatrixXd u = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
                 m.shapes.col(j).data(), n, 3);
-            const ModeEnergy e = classify_mode(mesh_.nodes, mesh_.theta, u, lumped_);
+            const ModeEnergy e = classify(u);
             m.labels[j] = e.label;
             m.energy_fractions.row(j) << e.axial, e.twist, e.lateral;
         } catch (...) {
@@ -187,22 +189,46 @@ SolidModes SolidModel::modes(const EigenRequest& request, const ProgressCallback
     return m;
 }
 
-Eigen::Matrix<double, 6, 1> SolidModel::surface_stress(double theta, double psi, const Eigen::VectorXd& u) const {
+ModeEnergy SolidModel::classify(const Eigen::MatrixXd& node_translations) const {
+    const Centerline line(spec_);
+    return classify_mode(mesh_.nodes, mesh_.theta, node_translations, lumped_, line.bottom_end_zone_end(),
+                         line.top_end_zone_begin());
+}
+
+SurfacePoint SolidModel::surface_point(double theta, double psi) const {
     const auto& st = mesh_.stations;
     if (!std::isfinite(theta) || theta < st.front() || theta > st.back())
         throw InvalidParameter("theta", "must be in [0, " + std::to_string(st.back()) + "] rad");
     if (!std::isfinite(psi)) throw InvalidParameter("psi", "must be finite");
+    SurfacePoint sp;
+    sp.theta = theta;
+    sp.psi = psi;
     const double a = mesh_.radius;
-    const Eigen::Vector3d p = mesh_.placement(-1, theta, a * std::cos(psi), a * std::sin(psi));
+    sp.position = mesh_.placement(-1, theta, a * std::cos(psi), a * std::sin(psi));
     // Candidates: the elements of the sweep layer(s) around theta.
     int layer = static_cast<int>(std::upper_bound(st.begin(), st.end(), theta) - st.begin()) - 1;
     layer = std::clamp(layer, 0, static_cast<int>(st.size()) - 2);
     std::vector<int> candidates;
     for (int e = 0; e < mesh_.element_count(); ++e)
         if (std::abs(mesh_.element_layer(e) - layer) <= 1) candidates.push_back(e);
-    Eigen::Vector3d xi;
-    const int e = stress_->locate(p, candidates, &xi);
-    return stress_->stress_at(e, xi, u);
+    sp.element = stress_->locate(sp.position, candidates, &sp.xi);
+    for (int k = 0; k < 10; ++k) sp.nodes(k) = mesh_.elements(sp.element, k);
+    sp.weights = tet10_shape(sp.xi);
+    const Frame f = Centerline(spec_).frame(theta);
+    sp.axis = f.tangent;
+    sp.normal = (std::cos(psi) * f.normal + std::sin(psi) * f.binormal).normalized();
+    sp.hoop = sp.normal.cross(sp.axis);
+    return sp;
+}
+
+Eigen::Matrix<double, 6, 1> SolidModel::surface_stress(double theta, double psi, const Eigen::VectorXd& u) const {
+    const SurfacePoint sp = surface_point(theta, psi);
+    return stress_->stress_at(sp.element, sp.xi, u);
+}
+
+Eigen::Matrix<double, 6, 1> SolidModel::surface_stress_in_element(double theta, double psi, const Eigen::VectorXd& u) const {
+    const SurfacePoint sp = surface_point(theta, psi);
+    return stress_->element_stress_at(sp.element, sp.xi, u);
 }
 
 }  // namespace coilspring

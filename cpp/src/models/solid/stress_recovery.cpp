@@ -99,6 +99,17 @@ Eigen::Matrix<double, 6, 1> StressRecovery::stress_at(int element, const Eigen::
     return out;
 }
 
+Eigen::Matrix<double, 6, 1> StressRecovery::element_stress_at(int element, const Eigen::Vector3d& xi,
+                                                               const Eigen::VectorXd& u) const {
+    check_u(u);
+    if (element < 0 || element >= mesh_.element_count()) throw InvalidParameter("element", "out of range");
+    const Tet10Nodes X = element_nodes(mesh_, element);
+    Eigen::Matrix<double, 30, 1> ue;
+    for (int k = 0; k < 10; ++k) ue.segment<3>(3 * k) = u.segment<3>(3 * mesh_.elements(element, k));
+    double det_j = 0.0;
+    return D_ * (tet10_strain_matrix(X, xi, &det_j) * ue);
+}
+
 int StressRecovery::locate(const Eigen::Vector3d& p, const std::vector<int>& candidates, Eigen::Vector3d* xi_out) const {
     int best = -1;
     double best_inside = -std::numeric_limits<double>::infinity();

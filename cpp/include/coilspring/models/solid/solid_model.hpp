@@ -17,6 +17,7 @@
 #include "coilspring/linalg/sparse_eigen.hpp"
 #include "coilspring/spring/spring_spec.hpp"
 #include "coilspring/models/solid/stress_recovery.hpp"
+#include "coilspring/modal/mode_labels.hpp"
 
 namespace coilspring {
 
@@ -38,6 +39,37 @@ struct SolidModes {
     Eigen::MatrixXd shapes;              // full node DOFs (3 N) x modes, seats at rest
     std::vector<std::string> labels;     // expansion | twist | bending
     Eigen::MatrixXd energy_fractions;    // modes x 3: axial, twist, lateral
+};
+
+// A point on the wire surface located in the mesh (SolidModel::surface_point).
+struct SurfacePoint {
+    double theta = 0.0, psi = 0.0;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();  // C(theta) + a (cos psi N + sin psi B) [m]
+    int element = -1;
+    Eigen::Vector3d xi = Eigen::Vector3d::Zero();         // natural coordinates in that element
+    Eigen::Matrix<int, 10, 1> nodes;                      // the element's nodes
+    Eigen::Matrix<double, 10, 1> weights;                 // TET10 shape functions at xi (sum 1)
+    // Gauge frame: wire axis (centerline tangent), outward surface normal, and
+    // hoop = normal x axis (the axis turned by +90 degrees about the normal).
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero(), hoop = Eigen::Vector3d::Zero();
+};
+
+// Preload of the installed spring (SolidModel::apply_preload): the top seat compressed along
+// the axis (guided: its other five DOFs held, the bottom seat fixed) to a deflection or a force.
+struct PreloadRequest {
+    enum class Target { displacement, force };
+    Target target = Target::displacement;
+    double value = 0.0;         // deflection of the top seat [m] or compressive force [N], > 0
+    int steps = 4;              // load steps in deflection
+    double tolerance = 1e-9;    // Newton: |free residual|_max <= tolerance x the seat force
+    int max_iterations = 25;    // per load step
+};
+
+struct PreloadResult {
+    double displacement = 0.0, force = 0.0;              // deflection [m], compressive force [N]
+    int steps = 0, iterations = 0;                       // load steps (and force corrections), Newton iterations
+    std::vector<double> path_displacement, path_force;   // the force-deflection path, one point per step
+    Eigen::VectorXd u_full;                              // node displacements of the preloaded state
 };
 
 struct SolidTimings {
@@ -66,6 +98,13 @@ public:
     double total_mass() const;
     const SolidTimings& timings() const { return timings_; }
 
+    // Geometrically nonlinear statics (total Lagrangian TET10, St. Venant-Kirchhoff; Newton with
+    // a line search in load steps) to the preloaded state; then the tangent stiffness there
+    // (material + geometric) replaces K, so that statics, modes and the reduced matrices all
+    // linearise about the installed spring. Once per model (InvalidParameter otherwise).
+    const PreloadResult& apply_preload(const PreloadRequest& request, const ProgressCallback& progress = {});
+    const PreloadResult* preload() const { return preload_.get(); }
+
     // Static response to prescribed master displacements (the free DOFs carry no load).
     StaticSolution static_response(const MasterVector& master_displacement) const;
     StaticStiffness static_stiffness() const;
@@ -73,14 +112,23 @@ public:
     // Constrained modes (both seats fixed). With the automatic shift they use (and keep) the
     // LL^T factorization of K_ff that the static solves use.
     SolidModes modes(const EigenRequest& request, const ProgressCallback& progress = {}) const;
+    // Movement type of a field of node translations (N x 3): classify_mode on the nodes of
+    // the free wire (between the seat zones), with the HRZ nodal masses.
+    ModeEnergy classify(const Eigen::MatrixXd& node_translations) const;
     // Expands a vector over the reduced DOFs (or over the free DOFs only) to the node DOFs.
     Eigen::VectorXd expand(const Eigen::VectorXd& reduced) const;
 
     const StressRecovery& stress() const { return *stress_; }
     StressRows nodal_stress(const Eigen::VectorXd& u_full) const { return stress_->nodal_stress(u_full); }
     SparseMatrix stress_operator(const std::vector<int>& nodes) const { return stress_->stress_operator(nodes); }
+    // The surface point (theta, psi: 0 = inner side): the element that holds it, its natural
+    // coordinates, the element's nodes with the TET10 shape function values there (a nodal
+    // field f interpolates to sum weights[k] f[nodes[k]]), and the gauge frame.
+    SurfacePoint surface_point(double theta, double psi) const;
     // Stress at the surface point (theta, psi: 0 = inner side), interpolated in its element.
     Eigen::Matrix<double, 6, 1> surface_stress(double theta, double psi, const Eigen::VectorXd& u_full) const;
+    // The same point's stress from its element alone, D B(xi) u_e (for the convergence study).
+    Eigen::Matrix<double, 6, 1> surface_stress_in_element(double theta, double psi, const Eigen::VectorXd& u_full) const;
 
 private:
     SpringSpec spec_;
@@ -97,6 +145,7 @@ private:
     SolidTimings timings_;
     std::unique_ptr<StressRecovery> stress_;
     mutable std::unique_ptr<CholmodSolver> free_solver_;  // K_ff, made on first static or modal solve
+    std::unique_ptr<PreloadResult> preload_;              // set by apply_preload
 };
 
 }  // namespace coilspring

@@ -24,6 +24,8 @@ public:
     // Stress at a point given by its element and natural coordinates, interpolated from the
     // nodal stress of that element's nodes.
     Eigen::Matrix<double, 6, 1> stress_at(int element, const Eigen::Vector3d& xi, const Eigen::VectorXd& u) const;
+    // The element's own stress D B(xi) u_e at a point (no averaging with its neighbours).
+    Eigen::Matrix<double, 6, 1> element_stress_at(int element, const Eigen::Vector3d& xi, const Eigen::VectorXd& u) const;
     // Element containing point p among `candidates` (most-inside one), its natural coordinates.
     int locate(const Eigen::Vector3d& p, const std::vector<int>& candidates, Eigen::Vector3d* xi) const;
 
