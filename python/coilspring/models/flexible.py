@@ -47,8 +47,11 @@ class StressPoint:
 
 
 def default_points(spec) -> List[StressPoint]:
-    """The peak-stress point (1.2 coils from the lower end, inner side) and mid-height, inner side."""
-    return [StressPoint(1.2, 0.0, "end_coil_inner"), StressPoint(0.5 * spec.total_coils, 0.0, "mid_height_inner")]
+    """The paper's three gauges (models/gauges.py): 1.2 coils from the lower end, mid height and
+    1.2 coils from the upper end, each on the inner side."""
+    from coilspring.models.gauges import gauge_positions
+
+    return [StressPoint(c, a, name) for c, a, name in gauge_positions(spec)]
 
 
 @dataclass
@@ -126,6 +129,19 @@ def _python_spec(solid_model, spec):
     return spec
 
 
+def _interpolation(located):
+    """The nodes of the elements that hold the points and the matrix P (6 points x 6 nodes)
+    that interpolates their nodal stress components at the points (TET10 shape functions)."""
+    support = np.unique(np.concatenate([np.asarray(sp["nodes"], dtype=np.int64) for sp in located]))
+    where = {int(n): k for k, n in enumerate(support)}
+    P = np.zeros((6 * len(located), 6 * len(support)))
+    for p, sp in enumerate(located):
+        for node, w in zip(np.asarray(sp["nodes"]), np.asarray(sp["weights"])):
+            k = where[int(node)]
+            P[6 * p:6 * p + 6, 6 * k:6 * k + 6] += w * np.eye(6)
+    return support, P
+
+
 class FlexibleModel:
     """Craig-Bampton reduced solid spring with modal stress recovery (see module docstring).
 
@@ -151,6 +167,7 @@ class FlexibleModel:
                                           interface_master_dofs=kept, extra_nodes=[int(n) for n in extra_nodes],
                                           stress_modes=True, progress=progress)
         self._solid_model = solid_model
+        self._solid_core_model = core
         self.fmax = fmax
         self.mass = np.array(self._flex.mass)
         self.stiffness = np.array(self._flex.stiffness)
@@ -187,23 +204,28 @@ class FlexibleModel:
         self.loss_factor = eta
 
     def set_points(self, points: Sequence[StressPoint]) -> None:
-        """Chooses the stress points (surface nodes nearest to each (coils, angle))."""
+        """Chooses the stress points: each (coils, angle) is located in the solid element that
+        holds it and its stress modes are interpolated there from the element's 10 nodes
+        (point_nodes: the surface node nearest to each point, for reference)."""
         if self._flex is None:
             raise InvalidParameterError("points: a loaded model keeps the points it was saved with")
         pts = [p if isinstance(p, StressPoint) else StressPoint(*p) for p in points]
         theta_max = 2 * np.pi * self.spec.total_coils
-        nodes = []
+        nodes, located = [], []
         for p in pts:
             theta = 2 * np.pi * float(p.coils)
             if not (0.0 <= theta <= theta_max) or not np.isfinite(p.angle):
                 raise InvalidParameterError(f"points: coils must be in [0, {self.spec.total_coils}] and the angle finite, "
                                             f"got {p}")
             nodes.append(int(self._flex.surface_node(theta, float(p.angle))))
+            located.append(self._solid_core_model.surface_point(theta, float(p.angle)))
         self.points = pts
         self.point_names = [p.label() for p in pts]
         self.point_nodes = np.asarray(nodes, dtype=np.int64)
+        self.point_support, self._point_interpolation = _interpolation(located)
         modes = self._flex.stress_modes
-        self.point_stress_modes = np.array(_core.select_points(modes, self.point_nodes.astype(np.int32)))
+        rows = np.array(_core.select_points(modes, self.point_support.astype(np.int32)))
+        self.point_stress_modes = self._point_interpolation @ rows
 
     _flex = None
 
@@ -284,8 +306,8 @@ class FlexibleModel:
             raise InvalidParameterError("full_order_harmonic: needs the solid model (not available after load())")
         f = np.asarray(frequencies, dtype=float).ravel()
         eta = self.loss_factor if loss_factor is None else float(loss_factor)
-        h = _core.full_order_harmonic(self._flex, eta, f, [int(n) for n in self.point_nodes], progress)
-        cyc = _core.cyclic_stress(np.asarray(h.stress))
+        h = _core.full_order_harmonic(self._flex, eta, f, [int(n) for n in self.point_support], progress)
+        cyc = _core.cyclic_stress(self._point_interpolation @ np.asarray(h.stress))
         stress = {"von_mises": np.array(cyc.von_mises), "max_principal": np.array(cyc.max_principal),
                   "min_principal": np.array(cyc.min_principal)}
         return HarmonicResponse(frequencies=f, point=np.array(h.response.point),
@@ -302,7 +324,7 @@ class FlexibleModel:
         comp = np.array(_core.recover_stress(self.point_stress_modes, S))
         vm = np.array(_core.recovered_von_mises(comp))
         pr = np.array(_core.recovered_principal(comp))
-        npnt = len(self.point_nodes)
+        npnt = len(self.point_names)
         out = {"components": comp.reshape(npnt, 6, -1), "von_mises": vm, "principal": pr.reshape(npnt, 3, -1)}
         if single:
             out = {k: v[..., 0] for k, v in out.items()}

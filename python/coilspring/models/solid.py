@@ -12,6 +12,7 @@ import numpy as np
 
 from coilspring import _core
 from coilspring.errors import InvalidParameterError
+from coilspring.models.preload import parse_preload
 from coilspring.results import Modes
 from coilspring.spec import SpringSpec
 
@@ -101,13 +102,18 @@ def _options(mesh) -> MeshOptions:
 class SolidModel:
     """TET10 solid model of the spring; both seats tied rigidly to 6-DOF masters on the axis.
 
+    preload: the installed compression of the top seat, "50mm" or "40kN" (or {"displacement":
+    m} / {"force": N}); the model then solves the geometrically nonlinear statics to it and
+    every verb (statics, modes, the flexible model's reduction) linearises about that state
+    with the tangent stiffness (material + geometric), docs/solid.md "Preload".
+
     >>> model = SolidModel(presets.paper(), mesh="coarse")
     >>> model.static_stiffness()          # N/m
     >>> model.modes(8).frequencies        # Hz, with labels
     """
 
     def __init__(self, spec: Optional[SpringSpec] = None, mesh: Union[str, dict, MeshOptions] = "medium",
-                 progress=None):
+                 progress=None, preload=None, preload_steps: int = 4):
         if spec is None:
             from coilspring.presets import paper
 
@@ -128,6 +134,18 @@ class SolidModel:
                         "min_quality": st.min_quality, "max_quality": st.max_quality,
                         "min_jacobian_ratio": st.min_jacobian_ratio},
             _core_model=c)
+        #: The preloaded state (None without preload): displacement [m] and force [N] of the top
+        #: seat, the force-deflection path, Newton counts and the node displacements.
+        self.preload = None
+        parsed = parse_preload(preload)
+        if parsed is not None:
+            if isinstance(preload_steps, bool) or not isinstance(preload_steps, (int, np.integer)):
+                raise InvalidParameterError(f"preload_steps: must be an integer in [1, 1000], got {preload_steps!r}")
+            kind, value = parsed
+            if kind == "displacement" and value >= spec.free_height:
+                raise InvalidParameterError(f"preload: the deflection {value:g} m must be below the free height "
+                                            f"{spec.free_height:g} m")
+            self.preload = self._core.apply_preload(kind, value, int(preload_steps), progress=progress)
 
     # --- matrices for reduction (Craig-Bampton) and checks ---------------------------------
     @property
@@ -212,6 +230,39 @@ class SolidModel:
     def surface_stress(self, theta: float, psi: float, u) -> np.ndarray:
         """Stress (6) at the surface point (theta on the centerline, psi around the wire; 0 = inner side)."""
         return self._core.surface_stress(float(theta), float(psi), self._field(u))
+
+    def surface_stress_in_element(self, theta: float, psi: float, u) -> np.ndarray:
+        """Stress (6) at the surface point from its element alone, D B(xi) u_e (not averaged)."""
+        return self._core.surface_stress_in_element(float(theta), float(psi), self._field(u))
+
+    def surface_point(self, theta: float, psi: float) -> dict:
+        """The surface point (theta, psi) located in the mesh: position, element, natural
+        coordinates xi, the element's 10 nodes with their shape function values (weights), and
+        the gauge frame (axis: wire axis, normal: outward, hoop = normal x axis)."""
+        return self._core.surface_point(float(theta), float(psi))
+
+    def gauges(self, u, points=None) -> Dict[str, dict]:
+        """Simulated gauges for a displacement field u: per point (default: the paper's three,
+        models/gauges.py) the stress interpolated at the exact surface point (6 components,
+        Pa), the simulated 0/45/90 degree rosette strains relative to the wire axis, and the
+        rosette's principal and von Mises stress from :func:`coilspring.workbench.rosette.rosette_stress`,
+        the same code that converts measured rosettes. points: (coils, angle[, name]) tuples."""
+        from coilspring.models.gauges import gauge_positions
+        from coilspring.workbench.rosette import gauge_strains, rosette_stress
+
+        u = self._field(u)
+        pts = gauge_positions(self.spec) if points is None else points
+        E, nu = float(self.spec.material.youngs_modulus), float(self.spec.material.poisson_ratio)
+        out = {}
+        for p in pts:
+            coils, angle = float(p[0]), float(p[1])
+            name = str(p[2]) if len(p) > 2 else f"{coils:g}coils_{np.degrees(angle):g}deg"
+            sp = self.surface_point(2 * np.pi * coils, angle)
+            stress = np.asarray(self._core.surface_stress(sp["theta"], sp["psi"], u))
+            strains = gauge_strains(stress, sp["axis"], sp["hoop"], E, nu)
+            out[name] = {"coils": coils, "angle": angle, "stress": stress, "strains": strains,
+                         "rosette": rosette_stress(strains[0], strains[1], strains[2], E, nu), "point": sp}
+        return out
 
     # --- export -----------------------------------------------------------------------------
     def export_vtu(self, path, fields: Optional[Dict[str, np.ndarray]] = None) -> None:

@@ -47,15 +47,15 @@ def _columns_csv(path: Path, columns: dict):
 
 
 def build_report(spec, out_dir, models=registry.MODEL_NAMES, mesh: str = "default", quiet: bool = False,
-                 sweep: SweepSettings = None, simulate: bool = True) -> ReportResult:
+                 sweep: SweepSettings = None, simulate: bool = True, preload=None) -> ReportResult:
     start = time.perf_counter()
     registry.check_mesh_level(mesh)
     sweep = sweep or SweepSettings()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cache = {}
-    sections = [compute_section(name, spec, mesh, quiet, sweep, cache, vtu_dir=out, simulate=simulate)
-                for name in models]
+    sections = [compute_section(name, spec, mesh, quiet, sweep, cache, vtu_dir=out, simulate=simulate,
+                                preload=preload) for name in models]
     available = [s for s in sections if s.available]
     with_static = [s for s in available if s.static_stiffness is not None]
     reference = registry.reference_model([s.name for s in with_static]) if with_static else ""
@@ -111,12 +111,16 @@ def _write_all(page, spec, sections, reference, mesh, sweep, out, result):
     page.h(2, f"Constrained modes (both seats fixed), first {MODE_COUNT}")
     with_modes = [s for s in available if s.modes is not None and len(s.modes) > 0]
     if with_modes:
-        rows = [(s.name, i + 1, f, l) for s in with_modes for i, (f, l) in enumerate(zip(s.modes.frequencies, s.modes.labels))]
-        write_csv(out / "modes.csv", ["model", "mode", "frequency_hz", "type"], rows)
+        rows = [(s.name, i + 1, f, l, *_shares(s.modes, i), int(s.modes.mixed[i])) for s in with_modes
+                for i, (f, l) in enumerate(zip(s.modes.frequencies, s.modes.labels))]
+        write_csv(out / "modes.csv", ["model", "mode", "frequency_hz", "type", "expansion_share", "twist_share",
+                                      "bending_share", "mixed"], rows)
         n = max(len(s.modes) for s in with_modes)
-        table = [[i + 1] + [f"{s.modes.frequencies[i]:.2f} {s.modes.labels[i]}" if i < len(s.modes) else ""
-                            for s in with_modes] for i in range(n)]
+        table = [[i + 1] + [_mode_cell(s.modes, i) if i < len(s.modes) else "" for s in with_modes] for i in range(n)]
         page.table(["mode"] + [s.label for s in with_modes], table, "modes.csv")
+        page.p("Type: the largest share of the kinetic energy of the turns' rigid-body motion (expansion = axial "
+               "translation, twist = rotation about the axis, bending = lateral translation plus tilt), with that "
+               "share in brackets; 'mixed' when it is below 60 % (docs/modes.md).", "note")
         page.image(plots.modes_chart(with_modes), "mode frequencies by type")
     no_modes = [s.label for s in available if s.modes is not None and len(s.modes) == 0]
     if no_modes:
@@ -183,6 +187,10 @@ def _write_all(page, spec, sections, reference, mesh, sweep, out, result):
     for s in available:
         if s.mesh is not None:
             page.image(plots.mesh_and_modes_chart(s), f"mesh {s.name}")
+            if s.surface is not None and s.stress_clouds:
+                page.p(f"{s.label}: von Mises stress on the wire surface per mm of top-seat motion (bottom seat "
+                       f"fixed), gauges marked (the paper's three, inner side).", "note")
+                page.image(plots.stress_cloud_chart(s), f"stress cloud {s.name}")
         elif (s.modes is not None and getattr(s.modes, "shapes", None) is not None and len(s.modes)
               and set(s.modes.labels) == {"expansion"}):  # axial-only models: shapes along the axis
             page.image(plots.axial_shapes_chart(s), f"mode shapes {s.name}")
@@ -232,6 +240,20 @@ def _jsonable(v):
     return v
 
 
+def _shares(modes, i):
+    """Expansion, twist and bending shares of mode i ('' where the model reports none)."""
+    if modes.energy_fractions is None:
+        return ("", "", "")
+    return tuple(round(float(x), 4) for x in np.asarray(modes.energy_fractions)[i])
+
+
+def _mode_cell(modes, i) -> str:
+    cell = f"{modes.frequencies[i]:.2f} {modes.labels[i]}"
+    if modes.energy_fractions is not None:
+        cell += f" ({float(np.max(np.asarray(modes.energy_fractions)[i])):.0%}{', mixed' if modes.mixed[i] else ''})"
+    return cell
+
+
 def _summary(out, spec, sections, reference, mesh, result):
     data = {
         "spring": spec.name, "mesh": mesh, "reference_model": reference, "seconds": result.seconds,
@@ -240,7 +262,10 @@ def _summary(out, spec, sections, reference, mesh, result):
                 "available": s.available, "unavailable_reason": s.unavailable_reason, "settings": s.settings,
                 "static_stiffness_N_per_m": s.static_stiffness,
                 "modes": None if s.modes is None else [
-                    {"frequency_hz": float(f), "type": l} for f, l in zip(s.modes.frequencies, s.modes.labels)],
+                    {"frequency_hz": float(f), "type": l, "mixed": s.modes.mixed[i],
+                     "shares": None if s.modes.energy_fractions is None else dict(
+                         zip(("expansion", "twist", "bending"), map(float, np.asarray(s.modes.energy_fractions)[i])))}
+                    for i, (f, l) in enumerate(zip(s.modes.frequencies, s.modes.labels))],
                 "timings_s": s.timings, "problems": s.problems,
                 "notes": {k: v for k, v in s.notes.items() if not k.startswith("traceback:")},
             } for s in sections

@@ -53,7 +53,10 @@ class ModelSection:
     sweep_estimate: object = None  # frf.FrfEstimate of K_t from the sweep
     stress: Dict[str, np.ndarray] = field(default_factory=dict)  # point -> von Mises amplitude, Pa/m
     stress_frequencies: Optional[np.ndarray] = None
-    mesh: object = None  # (nodes Nx3, surface triangles or None) for the picture
+    mesh: object = None  # nodes N x 3 for the pictures, or None
+    surface: object = None  # wire-surface triangles (T x 3 node indices) or None
+    stress_clouds: Dict[str, np.ndarray] = field(default_factory=dict)  # title -> nodal von Mises, Pa/m
+    gauges: Dict[str, np.ndarray] = field(default_factory=dict)  # gauge name -> position (3,) [m]
     vtu_files: List[str] = field(default_factory=list)
 
 
@@ -169,6 +172,46 @@ def _mesh_of(model):
     return nodes if nodes.ndim == 2 and nodes.shape[1] == 3 else None
 
 
+def _surface_and_stress(section: ModelSection, model):
+    """Wire-surface triangles, gauge positions and von Mises stress clouds per metre of top-seat
+    motion: the static compression (solid and flexible models) and the harmonic response at
+    the first resonance (flexible model: its stress modes at every node)."""
+    from coilspring import _core
+    from coilspring.models.flexible import FlexibleModel
+    from coilspring.models.gauges import gauge_positions
+    from coilspring.models.solid import SolidModel
+    from coilspring.report.surface import surface_triangles
+
+    elements = getattr(model, "mesh_elements", None)
+    if elements is None and getattr(model, "mesh", None) is not None:
+        elements = getattr(model.mesh, "elements", None)
+    if elements is None:
+        return
+    section.surface = surface_triangles(elements)
+    if isinstance(model, SolidModel):
+        section.gauges = {name: np.asarray(model.surface_point(2 * np.pi * c, a)["position"])
+                          for c, a, name in gauge_positions(model.spec)}
+        u = np.asarray(model.static_cases()["axial_case"]["displacement"])
+        section.stress_clouds["static compression (preload), solid"] = model.von_mises(model.stress(u))
+    elif isinstance(model, FlexibleModel) and model._flex is not None:
+        core = model._solid_core_model
+        section.gauges = {p.label(): np.asarray(core.surface_point(2 * np.pi * p.coils, p.angle)["position"])
+                          for p in model.points}
+        S = np.asarray(model._flex.stress_modes)  # 6 N x reduced coordinates
+        static = S @ model.static_state(1.0)
+        section.stress_clouds["static compression (preload)"] = np.ravel(
+            _core.recovered_von_mises(static.reshape(-1, 1)))
+        expansion = [i for i, l in enumerate(model.mode_labels) if l == "expansion"]
+        if expansion:
+            f1 = float(model.frequencies[expansion[0]])
+            p, top, bottom = model._prescribed()
+            h = _core.harmonic_reduced(model.mass, model.stiffness, np.zeros((0, 0)), model.loss_factor, p, top,
+                                       bottom, np.array([f1]), None)
+            amplitudes = S @ np.asarray(h.states)
+            section.stress_clouds[f"first resonance, {f1:.1f} Hz (amplitude, loss factor {model.loss_factor:g})"] = \
+                np.ravel(np.asarray(_core.cyclic_stress(amplitudes).von_mises))
+
+
 def _sweep_excitation(settings: SweepSettings):
     from coilspring.excitation import LinearSweep  # the dynamics engine's excitation (issue 3)
 
@@ -177,12 +220,12 @@ def _sweep_excitation(settings: SweepSettings):
 
 
 def compute_section(name: str, spec, level: str, quiet: bool, sweep: SweepSettings,
-                    cache: dict, vtu_dir=None, simulate: bool = True) -> ModelSection:
+                    cache: dict, vtu_dir=None, simulate: bool = True, preload=None) -> ModelSection:
     section = ModelSection(name=name, label=registry.LABELS[name])
     start = time.perf_counter()
     try:
         with step(f"{name} build", enabled=not quiet) as bar:
-            built = registry.build(name, spec, level, progress=bar, cache=cache)
+            built = registry.build(name, spec, level, progress=bar, cache=cache, preload=preload)
     except (Cancelled, KeyboardInterrupt):
         raise
     except Exception as err:
@@ -209,6 +252,11 @@ def compute_section(name: str, spec, level: str, quiet: bool, sweep: SweepSettin
             if section.sweep is not None:
                 _estimate_from_sweep(section, sweep)
     section.mesh = _mesh_of(model)
+    if section.mesh is not None:
+        try:
+            _surface_and_stress(section, model)
+        except Exception as err:
+            section.problems["stress cloud"] = f"{type(err).__name__}: {err}"
     if vtu_dir is not None and registry.MODELS[name].export_vtu is not None:
         path = vtu_dir / f"{name}.vtu"
         _run(section, "export_vtu", quiet, model, str(path), _mode_fields(section))

@@ -106,34 +106,103 @@ def stress_chart(sections) -> bytes:
     return png(fig)
 
 
-def mesh_and_modes_chart(section, max_points: int = 6000) -> bytes:
-    """The mesh (node cloud) and the first mode of each movement type, deformed."""
+def _draw_surface(ax, nodes, triangles, values=None, cmap="viridis", vmin=None, vmax=None, colour=(0.72, 0.74, 0.78)):
+    """Shaded wire-surface triangles (Poly3DCollection) on a 3D axis, in mm; coloured by a
+    nodal value (averaged per triangle) when given. Returns the ScalarMappable or None."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from coilspring.report.surface import shading
+
+    verts = nodes[triangles] * 1e3
+    light = shading(verts)[:, None]
+    mappable = None
+    if values is None:
+        rgb = np.tile(np.asarray(colour, dtype=float), (len(triangles), 1))
+    else:
+        v = np.asarray(values, dtype=float)[triangles].mean(axis=1)
+        norm = matplotlib.colors.Normalize(vmin=v.min() if vmin is None else vmin, vmax=v.max() if vmax is None else vmax)
+        mappable = matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
+        rgb = mappable.to_rgba(v)[:, :3]
+    ax.add_collection3d(Poly3DCollection(verts, facecolors=np.clip(rgb * light, 0, 1), edgecolors="none",
+                                         linewidths=0))
+    lo, hi = verts.reshape(-1, 3).min(axis=0), verts.reshape(-1, 3).max(axis=0)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(tuple(np.maximum(hi - lo, 1e-3 * (hi - lo).max())))
+    ax.set_axis_off()
+    ax.view_init(elev=12, azim=-60)
+    return mappable
+
+
+def first_of_each_type(modes):
+    """(label, index) of the first mode of each movement type."""
+    chosen = []
+    for label in TYPE_COLOURS:
+        idx = [i for i, l in enumerate(modes.labels) if l == label]
+        if idx:
+            chosen.append((label, idx[0]))
+    return chosen
+
+
+def mesh_and_modes_chart(section) -> bytes:
+    """The mesh and the first mode of each movement type, deformed, as shaded wire surfaces
+    (coloured by the displacement magnitude); a node cloud where no surface is known."""
     nodes = section.mesh
-    rng = np.random.default_rng(0)
-    pick = rng.choice(len(nodes), size=min(max_points, len(nodes)), replace=False)
+    triangles = getattr(section, "surface", None)
     shapes = getattr(section.modes, "shapes", None) if section.modes is not None else None
     chosen = []
     if shapes is not None and np.asarray(shapes).shape[0] >= 3 * len(nodes):
-        for label in TYPE_COLOURS:
-            idx = [i for i, l in enumerate(section.modes.labels) if l == label]
-            if idx:
-                chosen.append((label, idx[0]))
-    fig = plt.figure(figsize=(4 * (1 + len(chosen)), 4.5))
+        chosen = first_of_each_type(section.modes)
+    fig = plt.figure(figsize=(4 * (1 + len(chosen)), 4.8))
     ax = fig.add_subplot(1, 1 + len(chosen), 1, projection="3d")
-    dot = float(np.clip(2000.0 / len(pick), 0.2, 4.0))
-    ax.scatter(*nodes[pick].T * 1e3, s=dot, c=nodes[pick, 2], cmap="viridis")
-    ax.set_title(f"{section.label} mesh: {len(nodes)} nodes")
     size = np.ptp(nodes, axis=0).max()
+    if triangles is None:
+        pick = np.random.default_rng(0).choice(len(nodes), size=min(6000, len(nodes)), replace=False)
+        ax.scatter(*nodes[pick].T * 1e3, s=1.0, c=nodes[pick, 2], cmap="viridis")
+        ax.set_box_aspect(tuple(np.maximum(np.ptp(nodes, axis=0), 1e-3 * size)))
+        ax.set_axis_off()
+    else:
+        _draw_surface(ax, nodes, triangles)
+    ax.set_title(f"{section.label} mesh: {len(nodes)} nodes" + (f", {len(triangles)} surface triangles"
+                                                                  if triangles is not None else ""), fontsize=9)
     for k, (label, i) in enumerate(chosen, start=2):
         u = np.asarray(shapes)[: 3 * len(nodes), i].reshape(-1, 3)
         scale = 0.12 * size / max(np.abs(u).max(), 1e-30)
-        moved = nodes + scale * u
         a = fig.add_subplot(1, 1 + len(chosen), k, projection="3d")
-        a.scatter(*moved[pick].T * 1e3, s=dot, c=np.linalg.norm(u[pick], axis=1), cmap="inferno")
-        a.set_title(f"mode {i + 1}: {label}, {section.modes.frequencies[i]:.1f} Hz")
-    for a in fig.axes:
-        a.set_box_aspect(tuple(np.maximum(np.ptp(nodes, axis=0), 1e-3 * size)))
-        a.set_axis_off()
+        magnitude = np.linalg.norm(u, axis=1)
+        if triangles is None:
+            moved = nodes + scale * u
+            a.scatter(*moved[pick].T * 1e3, s=1.0, c=magnitude[pick], cmap="inferno")
+            a.set_axis_off()
+        else:
+            _draw_surface(a, nodes + scale * u, triangles, magnitude / magnitude.max(), cmap="inferno", vmin=0.0,
+                          vmax=1.0)
+        share = ""
+        if section.modes.energy_fractions is not None:
+            share = f" ({float(np.max(np.asarray(section.modes.energy_fractions)[i])):.0%})"
+        a.set_title(f"mode {i + 1}: {label}{share}, {section.modes.frequencies[i]:.1f} Hz", fontsize=9)
+    return png(fig)
+
+
+def stress_cloud_chart(section) -> bytes:
+    """Von Mises stress on the wire surface for each of the section's stress clouds
+    (name -> nodal values per metre of top-seat motion), colour bar in MPa per mm, with the
+    gauges marked."""
+    nodes, triangles = section.mesh, section.surface
+    clouds = section.stress_clouds
+    fig = plt.figure(figsize=(5.2 * len(clouds), 5.6))
+    for k, (title, values) in enumerate(clouds.items(), start=1):
+        ax = fig.add_subplot(1, len(clouds), k, projection="3d")
+        mpa_per_mm = np.asarray(values, dtype=float) * 1e-6 * 1e-3
+        mappable = _draw_surface(ax, nodes, triangles, mpa_per_mm, cmap="jet", vmin=0.0)
+        for name, p in (getattr(section, "gauges", None) or {}).items():
+            q = np.asarray(p) * 1e3
+            ax.scatter([q[0]], [q[1]], [q[2]], s=40, c="k", marker="o", depthshade=False)
+            ax.text(q[0], q[1], q[2], "  " + name.replace("_inner", ""), fontsize=7)
+        cb = fig.colorbar(mappable, ax=ax, shrink=0.65, pad=0.02)
+        cb.set_label("von Mises [MPa per mm]")
+        ax.set_title(title, fontsize=9)
     return png(fig)
 
 

@@ -74,3 +74,42 @@ def single_gauge_stress(strain, youngs_modulus: float):
     """Uniaxial stress sigma = E eps from one gauge along the load path."""
     E, _ = _elastic(youngs_modulus, 0.0)
     return E * _strain("strain", strain)
+
+
+#: The gauge angles of a rectangular rosette, from the wire axis [deg].
+ROSETTE_ANGLES_DEG = (0.0, 45.0, 90.0)
+
+
+def gauge_strains(stress, axis, hoop, youngs_modulus: float, poisson_ratio: float,
+                  angles_deg=ROSETTE_ANGLES_DEG) -> np.ndarray:
+    """Strains that surface gauges read, from a simulated 3D stress state: the simulated rosette.
+
+    stress: (..., 6) components xx, yy, zz, xy, yz, zx [Pa] at the gauge point; axis, hoop:
+    the unit wire-axis direction and the surface direction 90 degrees from it (the axis turned
+    about the outward normal), shape (3,) or (..., 3). Each gauge at angle a reads the normal
+    strain along e = cos(a) axis + sin(a) hoop of the linear isotropic strain tensor
+    eps = ((1 + nu) sigma - nu tr(sigma) I) / E. Returns (..., len(angles_deg)) strains [m/m];
+    with the default angles they go straight into :func:`rosette_stress` like measured ones.
+    """
+    E, nu = _elastic(youngs_modulus, poisson_ratio)
+    s = np.asarray(stress, dtype=float)
+    if s.shape[-1:] != (6,) or not np.all(np.isfinite(s)):
+        raise InvalidParameterError(f"stress: must be finite with 6 components in the last axis, got shape {s.shape}")
+    a, h = np.asarray(axis, dtype=float), np.asarray(hoop, dtype=float)
+    for name, v in (("axis", a), ("hoop", h)):
+        if v.shape[-1:] != (3,) or not np.all(np.isfinite(v)) or np.any(np.abs(np.linalg.norm(v, axis=-1) - 1) > 1e-9):
+            raise InvalidParameterError(f"{name}: must be unit vectors (3 components in the last axis)")
+    if np.any(np.abs(np.sum(a * h, axis=-1)) > 1e-9):
+        raise InvalidParameterError("axis, hoop: must be perpendicular")
+    sig = np.empty(s.shape[:-1] + (3, 3))
+    sig[..., 0, 0], sig[..., 1, 1], sig[..., 2, 2] = s[..., 0], s[..., 1], s[..., 2]
+    sig[..., 0, 1] = sig[..., 1, 0] = s[..., 3]
+    sig[..., 1, 2] = sig[..., 2, 1] = s[..., 4]
+    sig[..., 2, 0] = sig[..., 0, 2] = s[..., 5]
+    eps = ((1 + nu) * sig - nu * np.trace(sig, axis1=-2, axis2=-1)[..., None, None] * np.eye(3)) / E
+    out = []
+    for deg in angles_deg:
+        r = np.radians(float(deg))
+        e = np.cos(r) * a + np.sin(r) * h
+        out.append(np.einsum("...i,...ij,...j->...", e, eps, e))
+    return np.stack(out, axis=-1)
