@@ -122,3 +122,49 @@ def run_static_axial(model, dz: float = 1e-3, threads: int = 1, workdir=None) ->
         seconds = _run(deck, threads)
         rf = parse_total_reaction((Path(tmp) / "static.dat").read_text())
     return {"stiffness": float(rf[2] / dz), "seconds": seconds}
+
+
+def write_preload_frequency_deck(path, model, deflection: float, n_modes: int = 8, increments: int = 4) -> None:
+    """Deck for the preloaded spring: a geometrically nonlinear static step (*STEP, NLGEOM)
+    that moves the top seat nodes by (0, 0, -deflection) with the bottom seat fixed and the top
+    seat guided, in `increments` equal increments, then a perturbation step (*STEP,
+    PERTURBATION, *FREQUENCY) whose stiffness includes the stresses and displacements of that
+    state; the seats stay held (both fixed for the constrained modes)."""
+    if not (np.isfinite(deflection) and deflection > 0):
+        raise InvalidParameterError(f"deflection: must be > 0 m, got {deflection!r}")
+    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
+        raise InvalidParameterError(f"n_modes: must be an integer >= 1, got {n_modes!r}")
+    if isinstance(increments, bool) or not isinstance(increments, (int, np.integer)) or increments < 1:
+        raise InvalidParameterError(f"increments: must be an integer >= 1, got {increments!r}")
+    dt = 1.0 / int(increments)
+    with open(path, "w") as f:
+        _write_mesh(f, model)
+        f.write("*BOUNDARY\nBOTTOM_SEAT, 1, 3\nTOP_SEAT, 1, 2\n")
+        f.write("*STEP, NLGEOM, INC=1000\n*STATIC, DIRECT\n%.13g, 1.0\n" % dt)
+        f.write("*BOUNDARY\nTOP_SEAT, 3, 3, %.13g\n" % (-float(deflection)))
+        f.write("*NODE PRINT, NSET=TOP_SEAT, TOTALS=ONLY\nRF\n*END STEP\n")
+        f.write(f"*STEP, PERTURBATION\n*FREQUENCY\n{int(n_modes)}\n*END STEP\n")
+
+
+def parse_last_total_reaction(dat_text: str) -> np.ndarray:
+    """The last total reaction force (3) printed in a ccx .dat file (the end of a step)."""
+    found = re.findall(r"total force.*?\n\s*\n?\s*([-+0-9.Ee]+)\s+([-+0-9.Ee]+)\s+([-+0-9.Ee]+)", dat_text, re.S)
+    if not found:
+        raise SolverError("no total reaction force in the ccx .dat file")
+    return np.array([float(x) for x in found[-1]])
+
+
+def run_preload_frequencies(model, deflection: float, n_modes: int = 8, increments: int = 4, threads: int = 1,
+                            workdir=None) -> Dict[str, object]:
+    """Runs ccx on our mesh for the preloaded spring: {'force': compressive force on the top
+    seat [N], 'frequencies': Hz of the preloaded constrained modes, 'seconds'}."""
+    with tempfile.TemporaryDirectory(dir=workdir) as tmp:
+        deck = Path(tmp) / "preload.inp"
+        write_preload_frequency_deck(deck, model, deflection, n_modes, increments)
+        seconds = _run(deck, threads)
+        text = (Path(tmp) / "preload.dat").read_text()
+        rf = parse_last_total_reaction(text.split("E I G E N V A L U E   O U T P U T", 1)[0])
+        f = parse_frequencies(text)
+    if len(f) < n_modes:
+        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
+    return {"force": float(-rf[2]), "frequencies": f[:n_modes], "seconds": seconds}

@@ -150,16 +150,24 @@ class BuiltModel:
     settings: dict
 
 
+#: Models that represent a preload (the solid model's nonlinear statics; the flexible model
+#: reduces the preloaded solid model). The others are built unloaded.
+PRELOAD_MODELS = ("solid", "flexible")
+
+
 def build(name: str, spec, level: str = "default", progress: Optional[Callable] = None,
-          cache: Optional[dict] = None) -> BuiltModel:
-    """Builds one model of ``spec``; a model built from another (BUILT_FROM) reuses it from ``cache``."""
+          cache: Optional[dict] = None, preload=None) -> BuiltModel:
+    """Builds one model of ``spec``; a model built from another (BUILT_FROM) reuses it from ``cache``.
+    preload ("50mm", "40kN", ...): passed to the models in PRELOAD_MODELS."""
     cache = {} if cache is None else cache
     if name in cache:
         return cache[name]
     if name in BUILT_FROM:
-        build(BUILT_FROM[name], spec, level, progress, cache)
+        build(BUILT_FROM[name], spec, level, progress, cache, preload)
     entry = MODELS[name]
     settings = dict(entry.settings[check_mesh_level(level)])
+    if preload is not None and name == "solid":
+        settings["preload"] = preload
     built = BuiltModel(name, entry.build(spec, settings, progress, cache), settings)
     cache[name] = built
     return built
