@@ -62,3 +62,10 @@ def test_preload_against_calculix_on_the_same_mesh(models, tmp_path):
     # ... and the preload moves them by more than that (the check has teeth).
     unloaded = free.modes(8).frequencies
     assert np.max(np.abs(ours / unloaded - 1)) > 10 * 5e-4
+
+
+def test_cli_rejects_a_bad_preload_for_every_model(capsys):
+    from coilspring.cli import main
+
+    code = main(["modes", "--models", "chain", "--mesh", "coarse", "--preload", "50furlongs", "--quiet"])
+    assert code == 2 and "preload" in capsys.readouterr().err

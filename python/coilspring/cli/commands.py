@@ -57,6 +57,9 @@ def _print_spec(spec):
 
 
 def _build(name, spec, args, cache=None):
+    from coilspring.models.preload import parse_preload
+
+    parse_preload(getattr(args, "preload", None))  # a bad --preload is an error for every model
     with step(f"{name} build", enabled=not args.quiet) as bar:
         built = registry.build(name, spec, args.mesh, progress=bar, cache=cache, preload=getattr(args, "preload", None))
     if getattr(args, "preload", None) and name not in registry.PRELOAD_MODELS and not args.quiet:
