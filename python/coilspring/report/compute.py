@@ -74,6 +74,9 @@ def frequency_grid(modes=None, band=BAND_HZ, step_hz: float = 0.5, loss_factor: 
     return g[(g >= band[0]) & (g <= band[1])]
 
 
+_NO_PROGRESS = ("static_stiffness",)
+
+
 def _run(section: ModelSection, verb: str, quiet: bool, *args):
     """Calls one verb of the section's model row, fn(*args, progress), with a progress bar and
     timing; a missing verb is a note, a failure a problem."""
@@ -85,7 +88,8 @@ def _run(section: ModelSection, verb: str, quiet: bool, *args):
     start = time.perf_counter()
     try:
         with step(f"{section.name} {verb}", enabled=not quiet) as bar:
-            return fn(*args, bar)
+            # static_stiffness is (model) in the registry's table; every other verb takes progress.
+            return fn(*args) if verb in _NO_PROGRESS else fn(*args, bar)
     except (Cancelled, KeyboardInterrupt):
         raise
     except NotImplementedError as err:
