@@ -29,6 +29,7 @@ include(GNUInstallDirs)
 # One source file per job under cpp/src/<subsystem>/ (docs/architecture.md); new files join the
 # library automatically.
 file(GLOB_RECURSE COILSPRING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp")
+list(FILTER COILSPRING_SOURCES EXCLUDE REGEX "/cpp/src/capi/")   # the C ABI is its own shared library
 add_library(coilspring STATIC ${COILSPRING_SOURCES})
 add_library(coilspring::coilspring ALIAS coilspring)
 target_include_directories(coilspring PUBLIC
@@ -44,6 +45,18 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(coilspring PUBLIC OpenMP::OpenMP_CXX)
 endif()
 target_compile_options(coilspring PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+
+# The C ABI (cpp/include/coilspring/coilspring.h): a shared library over the static one that
+# exports only the cs_* functions (docs/fmu.md).
+add_library(coilspring_c SHARED cpp/src/capi/coilspring_c.cpp)
+add_library(coilspring::coilspring_c ALIAS coilspring_c)
+target_link_libraries(coilspring_c PRIVATE coilspring)
+set_target_properties(coilspring_c PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  VERSION ${PROJECT_VERSION} SOVERSION 1)
+target_link_options(coilspring_c PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wl,--exclude-libs,ALL -Wl,--as-needed>)
+target_include_directories(coilspring_c PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 if(COILSPRING_BUILD_TESTS)
   enable_testing()
@@ -64,10 +77,14 @@ if(COILSPRING_BUILD_PYTHON)
   endif()
 endif()
 
+# The FMU binary (fmu/): built where fmpy's FMI headers are found.
+add_subdirectory(fmu)
+
 # Installable C++ library with a CMake package config: find_package(coilspring).
 if(NOT SKBUILD)
-  install(TARGETS coilspring EXPORT coilspringTargets
+  install(TARGETS coilspring coilspring_c EXPORT coilspringTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(DIRECTORY cpp/include/coilspring DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES cmake/FindCHOLMOD.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/coilspring)

@@ -21,6 +21,7 @@ void bind_solid(py::module_& m);
 void bind_flexible(py::module_& m);
 void bind_beam(py::module_& m);
 void bind_wave(py::module_& m);
+void bind_force_element(py::module_& m);
 
 // Wraps an optional Python callable progress(fraction, stage) for use inside a
 // py::gil_scoped_release block. Every call re-acquires the GIL, checks for Ctrl-C

@@ -33,4 +33,5 @@ PYBIND11_MODULE(_core, m) {
     bind_flexible(m);
     bind_beam(m);
     bind_wave(m);
+    bind_force_element(m);
 }

@@ -29,11 +29,11 @@ PY=.venv/bin/python
 
 # Rebuild only when the compiled sources or the build description changed.
 stamp=.venv/.coilspring-build-stamp
-digest=$(cat CMakeLists.txt pyproject.toml cmake/* $(git ls-files -co --exclude-standard cpp bindings 2>/dev/null || find cpp bindings -type f) 2>/dev/null | sha1sum | cut -d' ' -f1)
+digest=$(cat CMakeLists.txt pyproject.toml cmake/* $(git ls-files -co --exclude-standard cpp bindings fmu 2>/dev/null || find cpp bindings fmu -type f) 2>/dev/null | sha1sum | cut -d' ' -f1)
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$digest" ] || ! $PY -c "import coilspring._core" 2>/dev/null; then
   echo "setup: building coilspring (C++ core and Python module)"
   $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24" \
-      "matplotlib>=3.6" "tomli-w>=1.0" "pytest>=7" "scipy>=1.10" "meshio>=5.3"
+      "matplotlib>=3.6" "tomli-w>=1.0" "pytest>=7" "scipy>=1.10" "meshio>=5.3" "fmpy>=0.3.20"
   $PY -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps -e .
   echo "$digest" > "$stamp"
 fi

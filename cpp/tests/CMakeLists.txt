@@ -17,3 +17,18 @@ add_test(NAME cpp_consumer_builds_against_install
     -DSOURCE_DIR=${CMAKE_SOURCE_DIR}/examples/cpp_consumer
     -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-test
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+
+# The C ABI from a C program (cpp/tests/capi): a chain with contact and a flexible element
+# through a sweep, against Python's simulate() on the same sampled input. The reference comes
+# from the project's Python (.venv) in a fixture; without it the test is skipped.
+enable_language(C)
+add_executable(capi_sweep_test capi/test_capi_sweep.c)
+target_link_libraries(capi_sweep_test PRIVATE coilspring_c m)
+find_program(COILSPRING_TEST_PYTHON NAMES python PATHS ${PROJECT_SOURCE_DIR}/.venv/bin NO_DEFAULT_PATH)
+if(COILSPRING_TEST_PYTHON)
+  set(CAPI_DIR ${CMAKE_BINARY_DIR}/capi-reference)
+  add_test(NAME capi_reference COMMAND ${COILSPRING_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/capi/make_reference.py ${CAPI_DIR})
+  set_tests_properties(capi_reference PROPERTIES FIXTURES_SETUP capi_ref SKIP_RETURN_CODE 77)
+  add_test(NAME capi_sweep COMMAND capi_sweep_test ${CAPI_DIR})
+  set_tests_properties(capi_sweep PROPERTIES FIXTURES_REQUIRED capi_ref)
+endif()

@@ -25,6 +25,7 @@
 #include "coilspring/dynamics/dynamics.hpp"
 #include "coilspring/common/errors.hpp"
 #include "dynamics/dynamics_internal.hpp"
+#include "dynamics/exact_integrator.hpp"
 #include "dynamics/modal_states.hpp"
 #include "dynamics/phi_functions.hpp"
 
@@ -66,106 +67,14 @@ const Interpolation& interpolation() {
     return I;
 }
 
-// One step's interpolant of the signals.
-struct StepForcing {
-    double t0 = 0.0, h = 0.0;
-    Eigen::VectorXd coeff;                   // kNodes x signals monomial coefficients, (i, sig) -> i*ns + sig
-    double error_ratio = 0.0;                // worst |interpolant - signal| / tolerance at the check point
-};
 
 // The value of a drive signal (s, s' or s'') in a motion sample.
 double signal_value(const Signal& signal, const MotionSample& ms) {
     return signal.order == 0 ? ms.value : signal.order == 1 ? ms.velocity : ms.acceleration;
 }
 
-class ExactIntegrator {
-public:
-    ExactIntegrator(const PartitionedSystem& system, const std::vector<Drive>& drives,
-                    const std::vector<GapContact>& contacts, const SimulationOptions& options, double duration)
-        : sys_(system), drives_(drives), contacts_(contacts), options_(options), duration_(duration),
-          n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
-          nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
-          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()) {
-        motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
-    }
 
-    SimulationOutput run();
-
-private:
-    ContactState& state_for(const std::vector<char>& active);
-    StepWeights weights(const ContactState& cs, double h) {
-        ++stats_.jacobian_evaluations;
-        return modal_.weights(cs, h);
-    }
-    void motion_at(double t, std::vector<MotionSample>& out);
-    const StepForcing& forcing(double t0, double t1);
-    static void apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
-                      Eigen::VectorXcd& z1);
-    Eigen::VectorXcd propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const;
-    void gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, Eigen::VectorXd& g) const;
-    double gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, double& rate) const;
-    // Contact c's gap (and rate) at time s into the step of f, on the exact solution from z_.
-    double gap_at(int c, const StepForcing& f, double s, double& rate);
-    void add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const;
-    // z as interleaved (re, im) reals, the layout ContactState::gaps acts on.
-    static Eigen::Map<const Eigen::VectorXd> as_reals(const Eigen::VectorXcd& z) {
-        return {reinterpret_cast<const double*>(z.data()), 2 * z.size()};
-    }
-    bool advance(double t0, double t1, bool grid, int substeps, double& worst_ratio);
-    double locate(int c, const StepForcing& f, double s_new, double guess);
-    struct HermiteGap {
-        double g0, d0, g1, d1;  // value and rate x h at x = 0 and x = 1
-        double operator()(double x) const {
-            const double x2 = x * x, x3 = x2 * x;
-            return (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
-        }
-    };
-    HermiteGap hermite_gap(int c, double h) const;
-    double hermite_root(int c, double h, double s_new) const;
-    // True when gap value g lies on the side contact c is not in yet (it has crossed).
-    bool across(int c, double g) const { return active_[c] ? g > 0.0 : g < 0.0; }
-    bool hidden_crossing(int c, const StepForcing& f, double& s_new);
-    void switch_state(double t_event);
-    void record(Eigen::Index k, SimulationOutput& out);
-    bool is_breakpoint(double t) const { return std::binary_search(breakpoints_.begin(), breakpoints_.end(), t); }
-
-    const PartitionedSystem& sys_;
-    const std::vector<Drive>& drives_;
-    const std::vector<GapContact>& contacts_;
-    const SimulationOptions& options_;
-    const double duration_;
-    const Eigen::Index n_, m_;
-    const int nd_, nc_;
-    const ModalSystem modal_;
-    const std::vector<Signal>& signals_;
-    const Eigen::MatrixXd& ap_shape_;        // contacts x drives: a_prescribed . shape_d
-    std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
-
-    std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
-    ContactState* cs_ = nullptr;
-    std::vector<char> active_;
-    Eigen::VectorXcd z_;
-    Eigen::VectorXd gaps_start_, gaps_end_;  // gap and rate of every contact at the step ends
-    std::vector<ContactEvent> events_;
-
-    std::vector<MotionSample> motion_, cached_motion_, check_motion_;
-    StepForcing step_;                                    // the current step's interpolant
-    Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
-    Eigen::VectorXcd z_end_, z_event_;
-    Eigen::VectorXd gaps_event_;
-    struct Crossing {
-        double estimate;   // Hermite estimate of the time in the step
-        int contact;
-        double s_new;      // a time in the step where the gap is known to be across
-        bool operator<(const Crossing& o) const { return estimate < o.estimate; }
-    };
-    std::vector<Crossing> candidates_;                     // a step's crossings
-    std::vector<char> located_;
-    Eigen::VectorXd u_, x_;                               // record(): drive signals, prescribed motion
-    double cached_t_ = std::numeric_limits<double>::quiet_NaN();
-    IntegratorStats stats_;
-    long stalled_events_ = 0;
-};
+}  // namespace
 
 ContactState& ExactIntegrator::state_for(const std::vector<char>& active) {
     auto it = states_.find(active);
@@ -465,16 +374,98 @@ void ExactIntegrator::record(Eigen::Index k, SimulationOutput& out) {
     }
 }
 
+// Substeps of an interval of length dt that resolve the current contact state's fastest mode.
+int ExactIntegrator::resolving(double dt) const {
+    int m = 1;
+    if (options_.max_step > 0.0) m = static_cast<int>(std::ceil(dt / options_.max_step - 1e-9));
+    while (nc_ && dt / m * cs_->omega_max > kResolvedPhase) m *= 2;
+    return m;
+}
+
+// One output interval [tk, tk1] of nominal length dt in grid substeps (halved where the drive's
+// interpolant fails its check, doubled again when that is safe; cached weights per substep count).
+void ExactIntegrator::interval(double tk, double tk1, double dt) {
+    if (dt != grid_interval_) {
+        // The cached grid weights are for another interval length: drop them.
+        for (auto& entry : states_) entry.second->grid_steps.clear();
+        grid_interval_ = dt;
+        substeps_ = 1;
+    }
+    substeps_ = std::max(substeps_, resolving(dt));
+    int& substeps = substeps_;
+    double worst = 0.0;
+    for (int i = 0; i < substeps;) {
+        const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / substeps;
+        const double t1 = i + 1 == substeps ? tk1 : tk + (tk1 - tk) * (i + 1) / substeps;
+        while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= t0) ++next_break_;
+        if (next_break_ < breakpoints_.size() && breakpoints_[next_break_] < t1) {
+            // A jump in a signal's derivative: the interpolant must not straddle it.
+            advance(t0, breakpoints_[next_break_], false, 0, worst);
+            advance(breakpoints_[next_break_], t1, false, 0, worst);
+            ++i;
+            continue;
+        }
+        if (advance(t0, t1, true, substeps, worst)) {
+            ++i;
+            continue;
+        }
+        if (substeps > (1 << 24))
+            throw SolverError("exact integrator: more than 2^24 steps per output interval at t = " + std::to_string(t0) +
+                              " s; the drive cannot be interpolated to rtol");
+        substeps *= 2, i *= 2;  // halve the grid step and retry from the same point
+    }
+    // Halving the step divides the interpolation error by 2^6: double it when that is safe.
+    if (substeps / 2 >= resolving(dt) && worst < 1.0 / 128.0) substeps /= 2;
+}
+
+void ExactIntegrator::begin(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                            const std::vector<char>& active) {
+    active_ = active;
+    cs_ = &state_for(active_);
+    Eigen::VectorXd y(2 * n_);
+    y << q, v;
+    z_ = cs_->Vinv * y.cast<cplx>();
+    motion_changed();
+    motion_at(t, motion_);
+    if (nc_) gap_values(z_, motion_, gaps_start_);
+}
+
+void ExactIntegrator::set_modal_state(double t, const std::vector<char>& active, const Eigen::VectorXcd& z) {
+    if (active.size() != static_cast<std::size_t>(nc_)) throw InvalidParameter("state.active", "must have one entry per contact");
+    ContactState& cs = state_for(active);
+    if (z.size() != cs.lambda.size()) throw InvalidParameter("state.modal", "does not match the model's modal size");
+    active_ = active;
+    cs_ = &cs;
+    z_ = z;
+    motion_changed();
+    motion_at(t, motion_);
+    if (nc_) gap_values(z_, motion_, gaps_start_);
+}
+
+void ExactIntegrator::step(double t0, double h) {
+    motion_changed();
+    // The drives changed: gaps at the step start from the new motion (continuous with the old).
+    motion_at(t0, motion_);
+    if (nc_) gap_values(z_, motion_, gaps_start_);
+    interval(t0, t0 + h, h);  // keyed by the caller's h: (t0 + h) - t0 differs from it by round-off
+}
+
+void ExactIntegrator::reactions(double t, Eigen::VectorXd& R) {
+    motion_at(t, motion_);
+    u_.resize(3 * nd_);
+    for (int d = 0; d < nd_; ++d)
+        u_(3 * d) = motion_[d].value, u_(3 * d + 1) = motion_[d].velocity, u_(3 * d + 2) = motion_[d].acceleration;
+    R = cs_->R0 + cs_->Ru * u_;
+    R.noalias() += (cs_->Rz * z_).real();
+}
+
+Eigen::VectorXd ExactIntegrator::free_displacement() const { return (cs_->Vq * z_).real(); }
+Eigen::VectorXd ExactIntegrator::free_velocity() const { return (cs_->Vv * z_).real(); }
+
 SimulationOutput ExactIntegrator::run() {
     const auto wall_start = std::chrono::steady_clock::now();
     const StartState start = start_state(sys_, drives_, contacts_, options_);
-    active_ = start.active;
-    cs_ = &state_for(active_);
-    Eigen::VectorXd y(2 * n_);
-    y << start.q, start.v;
-    z_ = cs_->Vinv * y.cast<cplx>();
-    motion_at(0.0, motion_);
-    if (nc_) gap_values(z_, motion_, gaps_start_);
+    begin(0.0, start.q, start.v, start.active);
 
     SimulationOutput out = output_buffers(duration_, options_, n_, m_);
     const Eigen::Index samples = out.t.size();
@@ -482,47 +473,13 @@ SimulationOutput ExactIntegrator::run() {
         for (double b : d.motion->breakpoints())
             if (b > 0.0 && b < duration_) breakpoints_.push_back(b);
     std::sort(breakpoints_.begin(), breakpoints_.end());
-    std::size_t next_break = 0;
 
     const double dt = 1.0 / options_.sample_rate;
-    int min_substeps = 1;
-    if (options_.max_step > 0.0) min_substeps = static_cast<int>(std::ceil(dt / options_.max_step - 1e-9));
-    int substeps = min_substeps;
-    // Substeps of an output interval that resolve the current contact state's fastest mode.
-    const auto resolving = [&] {
-        int m = min_substeps;
-        while (nc_ && dt / m * cs_->omega_max > kResolvedPhase) m *= 2;
-        return m;
-    };
     record(0, out);
     report_progress(options_.progress, 0.0, "simulate");
     const Eigen::Index progress_every = std::max<Eigen::Index>(1, samples / 100);
     for (Eigen::Index k = 0; k + 1 < samples; ++k) {
-        const double tk = out.t(k), tk1 = out.t(k + 1);
-        substeps = std::max(substeps, resolving());
-        double worst = 0.0;
-        for (int i = 0; i < substeps;) {
-            const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / substeps;
-            const double t1 = i + 1 == substeps ? tk1 : tk + (tk1 - tk) * (i + 1) / substeps;
-            while (next_break < breakpoints_.size() && breakpoints_[next_break] <= t0) ++next_break;
-            if (next_break < breakpoints_.size() && breakpoints_[next_break] < t1) {
-                // A jump in a signal's derivative: the interpolant must not straddle it.
-                advance(t0, breakpoints_[next_break], false, 0, worst);
-                advance(breakpoints_[next_break], t1, false, 0, worst);
-                ++i;
-                continue;
-            }
-            if (advance(t0, t1, true, substeps, worst)) {
-                ++i;
-                continue;
-            }
-            if (substeps > (1 << 24))
-                throw SolverError("exact integrator: more than 2^24 steps per output interval at t = " + std::to_string(t0) +
-                                  " s; the drive cannot be interpolated to rtol");
-            substeps *= 2, i *= 2;  // halve the grid step and retry from the same point
-        }
-        // Halving the step divides the interpolation error by 2^6: double it when that is safe.
-        if (substeps / 2 >= resolving() && worst < 1.0 / 128.0) substeps /= 2;
+        interval(out.t(k), out.t(k + 1), dt);
         record(k + 1, out);
         if ((k + 1) % progress_every == 0)
             report_progress(options_.progress, static_cast<double>(k + 1) / (samples - 1), "simulate");
@@ -535,8 +492,6 @@ SimulationOutput ExactIntegrator::run() {
     out.stats = stats_;
     return out;
 }
-
-}  // namespace
 
 SimulationOutput simulate_exact(const PartitionedSystem& system, const std::vector<Drive>& drives,
                                 const std::vector<GapContact>& contacts, const SimulationOptions& options,

@@ -9,6 +9,7 @@ import argparse
 import sys
 
 from coilspring.cli import commands
+from coilspring.cli import export_fmu as _export_fmu
 from coilspring.errors import CoilspringError
 from coilspring.models.registry import MESH_LEVELS, MODEL_NAMES
 from coilspring.presets import PRESETS
@@ -167,6 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     _mesh(p)
     _quiet(p)
     p.set_defaults(func=commands.compare)
+    _export_fmu.add_parser(sub, _spec, _mesh, _quiet)
     return parser
 
 

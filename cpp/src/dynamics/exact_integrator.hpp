@@ -1,0 +1,133 @@
+#pragma once
+// The exact integrator of piecewise-linear systems (exact_integrator.cpp): simulate() runs it
+// over the output grid; HermiteStepper (step_integrator.hpp) drives it one caller's step at a time.
+#include <Eigen/Core>
+#include <limits>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "coilspring/dynamics/dynamics.hpp"
+#include "dynamics/modal_states.hpp"
+
+namespace coilspring::detail {
+
+// One step's interpolant of the signals.
+struct StepForcing {
+    double t0 = 0.0, h = 0.0;
+    Eigen::VectorXd coeff;                   // kNodes x signals monomial coefficients, (i, sig) -> i*ns + sig
+    double error_ratio = 0.0;                // worst |interpolant - signal| / tolerance at the check point
+};
+
+class ExactIntegrator {
+public:
+    ExactIntegrator(const PartitionedSystem& system, const std::vector<Drive>& drives,
+                    const std::vector<GapContact>& contacts, const SimulationOptions& options, double duration)
+        : sys_(system), drives_(drives), contacts_(contacts), options_(options), duration_(duration),
+          n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
+          nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
+          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()) {
+        motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
+    }
+
+    SimulationOutput run();
+
+    // Stepping by the caller (HermiteStepper): start from the free state (q, v) with the
+    // contacts `active` closed at time t, or from a saved modal state; then advance one
+    // caller's step at a time. The drives' motion must cover each step (step() notes that it
+    // changed since the last one).
+    void begin(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const std::vector<char>& active);
+    void set_modal_state(double t, const std::vector<char>& active, const Eigen::VectorXcd& z);
+    void step(double t0, double h);
+    void reactions(double t, Eigen::VectorXd& R);  // R_p at time t on the current state
+    Eigen::VectorXd free_displacement() const;
+    Eigen::VectorXd free_velocity() const;
+    const Eigen::VectorXcd& modal_state() const { return z_; }
+    const std::vector<char>& active() const { return active_; }
+    std::size_t event_count() const { return events_.size(); }
+    void clear_events() { events_.clear(); }
+    const IntegratorStats& stats() const { return stats_; }
+    void motion_changed() { cached_t_ = std::numeric_limits<double>::quiet_NaN(); }
+
+private:
+    int resolving(double dt) const;
+    void interval(double tk, double tk1, double dt);
+    ContactState& state_for(const std::vector<char>& active);
+    StepWeights weights(const ContactState& cs, double h) {
+        ++stats_.jacobian_evaluations;
+        return modal_.weights(cs, h);
+    }
+    void motion_at(double t, std::vector<MotionSample>& out);
+    const StepForcing& forcing(double t0, double t1);
+    static void apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
+                      Eigen::VectorXcd& z1);
+    Eigen::VectorXcd propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const;
+    void gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, Eigen::VectorXd& g) const;
+    double gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, double& rate) const;
+    // Contact c's gap (and rate) at time s into the step of f, on the exact solution from z_.
+    double gap_at(int c, const StepForcing& f, double s, double& rate);
+    void add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const;
+    // z as interleaved (re, im) reals, the layout ContactState::gaps acts on.
+    static Eigen::Map<const Eigen::VectorXd> as_reals(const Eigen::VectorXcd& z) {
+        return {reinterpret_cast<const double*>(z.data()), 2 * z.size()};
+    }
+    bool advance(double t0, double t1, bool grid, int substeps, double& worst_ratio);
+    double locate(int c, const StepForcing& f, double s_new, double guess);
+    struct HermiteGap {
+        double g0, d0, g1, d1;  // value and rate x h at x = 0 and x = 1
+        double operator()(double x) const {
+            const double x2 = x * x, x3 = x2 * x;
+            return (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
+        }
+    };
+    HermiteGap hermite_gap(int c, double h) const;
+    double hermite_root(int c, double h, double s_new) const;
+    // True when gap value g lies on the side contact c is not in yet (it has crossed).
+    bool across(int c, double g) const { return active_[c] ? g > 0.0 : g < 0.0; }
+    bool hidden_crossing(int c, const StepForcing& f, double& s_new);
+    void switch_state(double t_event);
+    void record(Eigen::Index k, SimulationOutput& out);
+    bool is_breakpoint(double t) const { return std::binary_search(breakpoints_.begin(), breakpoints_.end(), t); }
+
+    const PartitionedSystem& sys_;
+    const std::vector<Drive>& drives_;
+    const std::vector<GapContact>& contacts_;
+    const SimulationOptions& options_;
+    const double duration_;
+    const Eigen::Index n_, m_;
+    const int nd_, nc_;
+    const ModalSystem modal_;
+    const std::vector<Signal>& signals_;
+    const Eigen::MatrixXd& ap_shape_;        // contacts x drives: a_prescribed . shape_d
+    std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
+
+    std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
+    ContactState* cs_ = nullptr;
+    std::vector<char> active_;
+    Eigen::VectorXcd z_;
+    Eigen::VectorXd gaps_start_, gaps_end_;  // gap and rate of every contact at the step ends
+    std::vector<ContactEvent> events_;
+
+    std::vector<MotionSample> motion_, cached_motion_, check_motion_;
+    StepForcing step_;                                    // the current step's interpolant
+    Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
+    Eigen::VectorXcd z_end_, z_event_;
+    Eigen::VectorXd gaps_event_;
+    struct Crossing {
+        double estimate;   // Hermite estimate of the time in the step
+        int contact;
+        double s_new;      // a time in the step where the gap is known to be across
+        bool operator<(const Crossing& o) const { return estimate < o.estimate; }
+    };
+    std::vector<Crossing> candidates_;                     // a step's crossings
+    std::vector<char> located_;
+    Eigen::VectorXd u_, x_;                               // record(): drive signals, prescribed motion
+    double cached_t_ = std::numeric_limits<double>::quiet_NaN();
+    std::size_t next_break_ = 0;                          // first breakpoint not passed
+    double grid_interval_ = 0.0;                          // the interval the grid weights are for
+    int substeps_ = 1;                                    // grid substeps per interval
+    IntegratorStats stats_;
+    long stalled_events_ = 0;
+};
+
+}  // namespace coilspring::detail

@@ -1,0 +1,49 @@
+"""Shared set-up of the force-element and FMU tests: the models, a sampled sine sweep (knot
+values and the natural spline's slopes, which is what the element is fed) and the model's own
+simulate() on the same sampled input (SampledMotion: the same natural cubic spline)."""
+import numpy as np
+
+import coilspring
+from coilspring.excitation import LinearSweep, SampledMotion
+from coilspring.io.reduced_model import ReducedModelFile
+
+SPEC = coilspring.presets.paper()
+TRAVEL = coilspring.classical_figures(SPEC).travel_to_solid
+TOP_UZ = "top_uz"
+
+
+def chain(contact=True, n_masses=20):
+    return coilspring.ChainModel(SPEC, n_masses=n_masses, contact=contact)
+
+
+def flexible(points=None, fmax=400.0):
+    solid = coilspring.SolidModel(SPEC, mesh=dict(section_divisions=6, segments_per_coil=10, outer_ring_layers=0))
+    return coilspring.FlexibleModel(solid, fmax=fmax, points=points)
+
+
+def sampled_sweep(fs, duration, amplitude, f0=1.0, f1=200.0, fade_in=0.05):
+    """t, relative top-seat displacement and velocity at the knots (spline slopes)."""
+    t = np.arange(int(round(duration * fs)) + 1) / fs
+    x = LinearSweep(amplitude, f0, f1, duration, fade_in=fade_in).evaluate(t)[0]
+    v = SampledMotion(t, x).evaluate(t)[1]
+    return t, x, v
+
+
+def reference(model, t, x, preload, **kw):
+    """simulate() of the model on the sampled motion x - preload (absolute top-seat position)."""
+    fs = 1.0 / (t[1] - t[0])
+    return model.simulate(SampledMotion(t, x - preload), sample_rate=fs, rtol=1e-10, method="exact", **kw)
+
+
+def contact_window(t, r, after=0.01):
+    """Samples to compare with coil contact: through the first 10 ms of contact events. The
+    rattling chain is sensitive to round-off: two exact integrations that locate the same events
+    to 1e-12 h drift apart ~100x per 15 ms of impacts (docs/fmu.md, "Limits")."""
+    if not r.events:
+        return len(t)
+    t_end = r.events[0].time + after
+    assert sum(e.time <= t_end for e in r.events) >= 3, "too few contact events in the window"
+    return int(np.searchsorted(t, t_end, side="right"))
+
+
+__all__ = ["contact_window", "SPEC", "TRAVEL", "chain", "flexible", "sampled_sweep", "reference", "ReducedModelFile"]
