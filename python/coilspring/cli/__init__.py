@@ -9,6 +9,7 @@ import argparse
 import sys
 
 from coilspring.cli import commands
+from coilspring.cli import export_fmu as _export_fmu
 from coilspring.errors import CoilspringError
 from coilspring.models.registry import MESH_LEVELS, MODEL_NAMES
 from coilspring.presets import PRESETS
@@ -177,6 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     ride_commands.add_parsers(sub, SPEC_HELP)
     from coilspring.cli import study as study_cli  # design studies (docs/study.md)
     study_cli.add_parser(sub)
+    _export_fmu.add_parser(sub, _spec, _mesh, _quiet)
     return parser
 
 
