@@ -78,7 +78,7 @@ def _model_outputs(name, spec, task, cache, out, timings):
     timings[f"{name}.build"] = time.perf_counter() - t
     k = None
     if "stiffness" in analyses or "kt_peak" in analyses:
-        k = float(entry.static_stiffness(model))
+        k = float(entry.static_stiffness(model, None))
         if "stiffness" in analyses:
             out[f"{name}.k_N_per_m"] = k
     modes = None
