@@ -87,10 +87,15 @@ def test_static_stress_at_the_end_coil_point_matches_ours(exported):
     settings.staticSolver.numberOfLoadSteps = 1
     settings.solutionSettings.writeSolutionToFile = False  # no solution/ folder in the working directory
     exu.SolveStatic(mbs, settings)
-    p = flex.point_names.index("end_coil_inner")
-    node = int(flex.point_nodes[p])
-    theirs = np.asarray(mbs.GetObjectOutputSuperElement(s["spring"]["object"], exu.OutputVariableType.StressLocal,
-                                                        node, configuration=exu.ConfigurationType.Current))
+    p = flex.point_names.index("lower_1.2coils_inner")
+    # Our gauge is interpolated inside its element from the support nodes: take Exudyn's nodal
+    # stresses at the same nodes with the same weights.
+    nodal = [np.asarray(mbs.GetObjectOutputSuperElement(s["spring"]["object"], exu.OutputVariableType.StressLocal,
+                                                        int(node), configuration=exu.ConfigurationType.Current))
+             for node in flex.point_support]
+    exudyn_to_ours = [0, 1, 2, 5, 3, 4]  # Exudyn xx, yy, zz, yz, xz, xy -> ours xx, yy, zz, xy, yz, zx
+    stacked = np.concatenate([t[exudyn_to_ours] for t in nodal])
+    theirs = (flex._point_interpolation @ stacked).reshape(-1, 6)[p][[0, 1, 2, 4, 5, 3]]
     ours = flex.stress(flex.static_state(dz))["components"][p]  # xx, yy, zz, xy, yz, zx
     ours_exudyn_order = ours[[0, 1, 2, 4, 5, 3]]
     scale = np.max(np.abs(ours))

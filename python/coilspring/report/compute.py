@@ -198,7 +198,7 @@ def _surface_and_stress(section: ModelSection, model):
         u = np.asarray(model.static_cases()["axial_case"]["displacement"])
         section.stress_clouds["static compression (preload), solid"] = model.von_mises(model.stress(u))
     elif isinstance(model, FlexibleModel) and model._flex is not None:
-        core = model._solid_core_model
+        core = model._solid
         section.gauges = {p.label(): np.asarray(core.surface_point(2 * np.pi * p.coils, p.angle)["position"])
                           for p in model.points}
         S = np.asarray(model._flex.stress_modes)  # 6 N x reduced coordinates
