@@ -87,6 +87,16 @@ std::optional<ModalForm> modal_form(const Eigen::MatrixXd& Mff, const Eigen::Mat
     return m;
 }
 
+// The result of both harmonic solvers before the frequency loop fills it: n states per frequency.
+HarmonicSolution empty_solution(const Eigen::VectorXd& f, Eigen::Index n) {
+    HarmonicSolution out;
+    out.frequencies_hz = f;
+    out.point.resize(f.size());
+    out.transfer.resize(f.size());
+    out.states = Eigen::MatrixXcd::Zero(n, f.size());
+    return out;
+}
+
 }  // namespace
 
 HarmonicSolution harmonic_reduced(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C,
@@ -111,11 +121,7 @@ HarmonicSolution harmonic_reduced(const Eigen::MatrixXd& M, const Eigen::MatrixX
         mfd(a) = M(fr[a], d.drive);
         cfd(a) = Cz(fr[a], d.drive);
     }
-    HarmonicSolution out;
-    out.frequencies_hz = f;
-    out.point.resize(f.size());
-    out.transfer.resize(f.size());
-    out.states = Eigen::MatrixXcd::Zero(n, f.size());
+    HarmonicSolution out = empty_solution(f, n);
     const cd ks(1.0, eta);
     const std::optional<ModalForm> modal = modal_form(Mff, Kff, Cff);
     // Drive terms in the modal coordinates (T^T times them) for the elementwise solve.
@@ -167,11 +173,7 @@ HarmonicSolution harmonic_full(const SparseMatrix& M_in, const SparseMatrix& K_i
     std::vector<int> map(n, -1);
     for (int a = 0; a < nf; ++a) map[fr[a]] = a;
     using CSparse = Eigen::SparseMatrix<cd>;
-    HarmonicSolution out;
-    out.frequencies_hz = f;
-    out.point.resize(f.size());
-    out.transfer.resize(f.size());
-    out.states = Eigen::MatrixXcd::Zero(n, f.size());
+    HarmonicSolution out = empty_solution(f, n);
     const cd ks(1.0, eta);
     for (Eigen::Index k = 0; k < f.size(); ++k) {
         report_progress(progress, double(k) / f.size(), "full-order harmonic");
