@@ -17,7 +17,8 @@ BUILD=build/python
 echo "test: solve kernels ${COILSPRING_KERNELS:-auto} (COILSPRING_KERNELS=portable forces the portable ones)"
 ctest_rc=0
 if /usr/bin/cmake --build "$BUILD" --target coilspring_tests; then
-  ctest --test-dir "$BUILD" --output-on-failure || ctest_rc=$?
+  # Two at a time: most C++ tests are single-threaded, and the machines have two cores or more.
+  ctest --test-dir "$BUILD" --output-on-failure -j "${CTEST_PARALLEL_LEVEL:-2}" || ctest_rc=$?
 else
   ctest_rc=$?
   echo "test: the C++ tests did not build; running pytest anyway" >&2
