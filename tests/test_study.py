@@ -25,7 +25,7 @@ import study_faults  # noqa: E402
 VARY = ("wire_diameter=0.038:0.042:3", "active_coils=3.5:3.95:4")
 N_INVALID = 2
 #: Columns that differ between runs by nature.
-RUN_COLUMNS = ("seconds", "cpu_seconds", "attempts")
+RUN_COLUMNS = ("seconds", "cpu_seconds", "attempts", "retries")
 
 
 def chain_wave_study(**kw):
@@ -94,7 +94,7 @@ def test_study_file_with_limits_and_bad_keys(tmp_path):
     with pytest.raises(InvalidParameterError, match=r"study\.workers: unknown key"):
         load_study(f)
     f.write_text('[vary]\nwire_diameter = {values = [0.04]}\n[ride]\nspeed = 44.4\n')
-    with pytest.raises(InvalidParameterError, match="ride: fatigue damage per km is not wired"):
+    with pytest.raises(InvalidParameterError, match=r"ride\.speed: unknown key"):
         load_study(f)
 
 
@@ -312,10 +312,13 @@ def test_dead_workers_cost_no_variant(tmp_path, serial):
                   evaluate=study_faults.evaluate_or_die, on_start=kill_sixth)
     assert len(killed) == 1 and len(r.rows) == 12
     retried = next(x for x in r.rows if x["hash"] == killed[0])
-    assert retried["status"] == "ok" and retried["attempts"] == 2
+    assert retried["status"] == "ok" and retried["attempts"] == 2 and retried["retries"] == 1
     failed = [x for x in r.rows if x["status"] == "failed"]
     assert [x["hash"] for x in failed] == [doomed]
-    assert "SIGKILL" in failed[0]["error"] and failed[0]["attempts"] == 2
+    assert "SIGKILL" in failed[0]["error"] and failed[0]["attempts"] == 2 and failed[0]["retries"] == 1
+    others = [x for x in r.rows if x["status"] == "ok" and x["hash"] != killed[0]]
+    assert others and all(x["attempts"] == 1 and x["retries"] == 0 for x in others)
+    assert table.read_csv(tmp_path / "results.csv")[retried["variant"]]["retries"] == 1
     assert_same_table([x for x in serial.rows if x["hash"] != doomed], [x for x in r.rows if x["hash"] != doomed])
 
 
@@ -358,24 +361,36 @@ def dask_client():
 
 
 def test_two_dask_workers_give_the_same_table_even_when_one_is_killed(tmp_path, serial, dask_client):
-    """A 2-worker local Dask cluster; halfway through, one worker process is killed (SIGKILL):
-    the scheduler runs its variants again on the other worker (the nanny restarts the dead one),
-    and the table is complete and equal to the serial one."""
-    pids = list(dask_client.run(os.getpid).values())
-    assert len(pids) == 2
-    count = []
+    """A 2-worker local Dask cluster; halfway through, a worker process that is running a
+    variant is killed (SIGKILL): the scheduler runs its variant again on the other worker (the
+    nanny restarts the dead one), the table is complete and equal to the serial one, and the
+    variants it was running say retries >= 1 (the scheduler's count)."""
+    pid_of = dask_client.run(os.getpid)
+    assert len(pid_of) == 2
+    count, killed = [], []
 
     def kill_halfway(record):
         count.append(record["hash"])
-        if len(count) == N_INVALID + 5:
-            os.kill(pids[0], signal.SIGKILL)
+        if len(count) >= N_INVALID + 5 and not killed:
+            busy = [a for a, keys in dask_client.processing().items() if keys and a in pid_of]
+            if busy:
+                killed.append(pid_of[busy[0]])
+                os.kill(pid_of[busy[0]], signal.SIGKILL)
 
     r = run_study(chain_wave_study(), tmp_path, scheduler=dask_client, quiet=True, report=False,
                   on_record=kill_halfway)
     assert r.executor.startswith("Dask scheduler tcp://127.0.0.1:")
+    assert len(killed) == 1
     assert len(r.rows) == 12 and r.count("failed") == 0 and len(count) == 12
     assert_same_table(serial.rows, r.rows)
-    workers = [json.loads(p.read_text())["worker"] for p in (tmp_path / "variants").glob("*.json")
-               if json.loads(p.read_text())["status"] == "ok"]
+    records = [json.loads(p.read_text()) for p in (tmp_path / "variants").glob("*.json")]
+    workers = [x["worker"] for x in records if x["status"] == "ok"]
     assert all(w["env"][v] == "1" for w in workers for v in THREAD_VARIABLES)
-    assert {w["pid"] for w in workers} & set(pids)
+    assert {w["pid"] for w in workers} & set(pid_of.values())
+    ok = [x for x in r.rows if x["status"] == "ok"]
+    # The variants the dead worker was running come back with retries >= 1 (more if the
+    # restarted worker dies again: Dask's nanny may be closed and its worker killed meanwhile).
+    retried = [x for x in ok if x["retries"] >= 1]
+    assert retried and all(isinstance(x["retries"], int) and x["retries"] >= 0 for x in ok)
+    by_hash = {x["hash"]: x for x in records}
+    assert all(by_hash[x["hash"]]["worker"]["pid"] != killed[0] for x in retried)  # finished elsewhere

@@ -44,3 +44,9 @@ __all__ = [
     "LinearSpring", "Modes", "HarmonicResponse",
     "CoilspringError", "InvalidParameterError", "InsufficientMemoryError", "SolverError", "Cancelled", *_LAZY,
 ]
+
+# Design studies (coilspring.study, docs/study.md): its public names, imported on first use.
+_STUDY_NAMES = ("StudyDefinition", "Variable", "Limit", "load_study", "make_definition", "parse_vary",
+                "StudyResult", "run_study")
+_LAZY.update({name: "coilspring.study" for name in _STUDY_NAMES})
+__all__ += list(_STUDY_NAMES)

@@ -16,7 +16,7 @@ from coilspring.errors import InvalidParameterError
 from coilspring.models import registry
 from coilspring.presets import PRESETS, by_name
 from coilspring.spec import Damping, Material, SpringSpec, load_spec
-from coilspring.study import fatigue_hook
+from coilspring.study import ride as study_ride
 
 try:
     import tomllib
@@ -105,7 +105,7 @@ class StudyDefinition:
     analyses: Tuple[str, ...] = ANALYSES
     band: Tuple[float, float] = DEFAULT_BAND
     limits: Tuple[Limit, ...] = ()
-    ride: Optional[dict] = None  # fatigue settings: the hook of fatigue_hook.py (not wired yet)
+    ride: Optional[dict] = None  # resolved ride settings (study/ride.py): fatigue damage per km
     name: str = "study"
 
     def settings(self) -> dict:
@@ -273,7 +273,7 @@ def make_definition(base: dict, variables: Sequence[Variable], *, design="full-f
     for limit in limits:
         check_limit_column(limit.column, models, analyses, ride)
     if ride is not None:
-        fatigue_hook.check_available(ride)
+        ride = study_ride.normalise(ride)
     return StudyDefinition(base=base, variables=tuple(variables), design=design, samples=samples, seed=seed,
                            models=models, mesh=mesh, analyses=analyses, band=band, limits=tuple(limits),
                            ride=ride, name=str(name))
@@ -289,9 +289,10 @@ def check_limit_column(column: str, models, analyses, ride) -> None:
             allowed += [f"{m}.f{j}_Hz" for j in range(1, 11)]
         if "kt_peak" in analyses:
             allowed += [f"{m}.kt_peak_Hz", f"{m}.kt_peak_N_per_m"]
-    if ride is not None:
-        allowed.append(fatigue_hook.COLUMN)
     stress = [f"{m}.stress_{w}_MPa_per_mm." for m in models for w in ("static", "kt_peak")] if "stress" in analyses else []
+    if ride is not None:
+        allowed += [study_ride.COLUMN, study_ride.LIFE_COLUMN]
+        stress += list(study_ride.GAUGE_PREFIXES)
     if column in allowed or any(column.startswith(p) and len(column) > len(p) for p in stress):
         return
     raise InvalidParameterError(f"limits.{column}: not a column of this study; allowed: {', '.join(allowed)}"
@@ -345,5 +346,6 @@ def load_study(path, extra_variables: Sequence[Variable] = (), **overrides) -> S
         variables[v.name] = v
     study.update({k: v for k, v in overrides.items() if v is not None})
     study.setdefault("name", path.stem)
+    ride = study_ride.normalise(data["ride"], path.parent) if "ride" in data else None
     return make_definition(base, list(variables.values()), limits=_limits(data.get("limits", {})),
-                           ride=data.get("ride"), **study)
+                           ride=ride, **study)

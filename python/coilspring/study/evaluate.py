@@ -9,7 +9,8 @@ returns plain numbers. Columns (SI units unless the name says otherwise), per mo
 - ``M.kt_peak_Hz``, ``M.kt_peak_N_per_m``: the first peak of |K_t| in the band (see first_peak);
 - ``M.stress_static_MPa_per_mm.P``, ``M.stress_kt_peak_MPa_per_mm.P``: von Mises stress amplitude
   per mm of top-seat displacement at the model's stress point P (the gauges), quasi-static
-  (0 Hz) and at the first K_t peak; only models that recover stress (flexible).
+  (0 Hz) and at the first K_t peak; only models that recover stress (flexible);
+- with ride settings, the fatigue damage per km and life in km at every gauge (study/ride.py).
 """
 from __future__ import annotations
 
@@ -21,7 +22,11 @@ import traceback
 import numpy as np
 
 #: Environment variables a worker must see as 1 before numpy / the C++ core load.
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+#: OMP_THREAD_LIMIT caps every OpenMP team, also those that name their size: CHOLMOD's
+#: supernodal factorisation (Debian's SuiteSparse 5) runs num_threads(4) teams whatever
+#: OMP_NUM_THREADS says, and their spinning threads took 10-20 % of a core from the other
+#: worker (measured: CPU per flexible variant 0.75 s with the limit, 0.85 s without).
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OMP_THREAD_LIMIT", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 MODE_COLUMNS = 10
 #: A |K_t| maximum counts as a peak when it stands out this much (times k) from its surroundings,
 #: so that weakly coupled modes' wiggles are not taken for the first resonance.
@@ -66,6 +71,23 @@ def first_peak(freqs, kt_abs, k, kt_of):
                           options=dict(xatol=PEAK_XTOL * freqs[i]))
     f, h = (float(res.x), -float(res.fun)) if -res.fun >= kt_abs[i] else (float(freqs[i]), float(kt_abs[i]))
     return f, h
+
+
+def os_threads():
+    """The number of OS threads of this process (Linux), None where unknown: a local worker
+    should have one after a variant (no BLAS or OpenMP pool)."""
+    try:
+        return len(os.listdir("/proc/self/task"))
+    except OSError:
+        return None
+
+
+def warm_up() -> None:
+    """Imports what evaluate_variant uses (models, scipy's peak search), once per worker."""
+    import scipy.optimize  # noqa: F401
+    import scipy.signal  # noqa: F401
+
+    from coilspring.models import registry  # noqa: F401
 
 
 def _model_outputs(name, spec, task, cache, out, timings):
@@ -130,14 +152,17 @@ def evaluate_variant(task: dict) -> dict:
             stage = name
             _model_outputs(name, spec, task, cache, record["outputs"], record["timings"])
         if task.get("ride") is not None:
-            from coilspring.study import fatigue_hook
+            from coilspring.study.ride import damage_columns
 
-            stage = "fatigue"
-            record["outputs"][fatigue_hook.COLUMN] = fatigue_hook.damage_per_km(cache, spec, task["ride"])
+            stage = "ride"
+            t = time.perf_counter()
+            record["outputs"].update(damage_columns(spec, task["ride"]))
+            record["timings"]["ride"] = time.perf_counter() - t
     except Exception as err:  # recorded, so that the study goes on (a worker death is the runner's job)
         record["status"] = "failed"
         record["error"] = f"{stage}: {type(err).__name__}: {err}"
         record["traceback"] = traceback.format_exc(limit=4)
     record["seconds"] = time.perf_counter() - start
     record["cpu_seconds"] = time.process_time() - cpu_start  # all threads of the worker: its true cost
+    record["worker"]["threads"] = os_threads()
     return record

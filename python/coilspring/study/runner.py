@@ -84,7 +84,7 @@ def run_study(definition: StudyDefinition, out, *, workers: Optional[int] = None
     for v, key in zip(variants, hashes):  # invalid variants: recorded with the validator's message
         if v.error is not None and key not in done and key not in done_now:
             write({"hash": key, "status": "invalid", "error": v.error, "outputs": {}, "seconds": None,
-                   "attempts": None}, v.spec)
+                   "attempts": None, "retries": None}, v.spec)
     tasks = _tasks(definition, variants, hashes, done)
     specs = {t["hash"]: t["spec"] for t in tasks}
     computed = [t["hash"] for t in tasks]
@@ -94,6 +94,8 @@ def run_study(definition: StudyDefinition, out, *, workers: Optional[int] = None
         write(record, specs[record["hash"]])
         bar.update(failed=record["status"] != "ok")
 
+    if tasks:
+        table.preload_parquet()  # pyarrow's import (~0.5 s) overlaps the variants instead of following them
     executor = _execute(tasks, finished, workers, scheduler, max_attempts, evaluate, on_start)
     bar.close()
     records = {**done, **done_now}
@@ -130,7 +132,7 @@ def _execute(tasks, finished, workers, scheduler, max_attempts, evaluate, on_sta
     if workers == 0:
         for t in tasks:
             record = evaluate(t)
-            record["attempts"] = 1
+            record["attempts"], record["retries"] = 1, 0
             finished(record)
         return "in this process"
     from coilspring.study.local_pool import LocalPool

@@ -3,19 +3,21 @@ installed, as Parquet. Columns: variant, hash, status (ok / invalid / failed / m
 validator's, for a valid but unusual spring), the varied
 fields, the full spring definition (dotted names for material and damping), the outputs of
 evaluate.py, fatigue_damage_per_km when computed, seconds (wall time of the variant in its worker), cpu_seconds
-(its CPU time: the cost without other load) and attempts.
+(its CPU time: the cost without other load), attempts (runs started) and retries (runs lost to
+a worker's death: attempts - 1 for local processes, the scheduler's count on Dask).
 """
 from __future__ import annotations
 
 import csv
 import math
+import threading
 from pathlib import Path
 from typing import Dict, List
 
 from coilspring.study.definition import VARIABLE_FIELDS
 
 LEAD = ("variant", "hash", "status", "error", "warnings")
-TAIL = ("seconds", "cpu_seconds", "attempts")
+TAIL = ("seconds", "cpu_seconds", "attempts", "retries")
 TEXT_COLUMNS = ("hash", "status", "error", "warnings", "ends", "name")
 
 
@@ -39,7 +41,8 @@ def rows(variants, hashes, records: Dict[str, dict]) -> List[dict]:
                "warnings": "; ".join(rec.get("warnings") or v.warnings) or None}
         row.update(flat_spec(v.spec))
         row.update(rec.get("outputs") or {})
-        row["seconds"], row["cpu_seconds"], row["attempts"] = rec.get("seconds"), rec.get("cpu_seconds"), rec.get("attempts")
+        for c in TAIL:
+            row[c] = rec.get(c)
         table.append(row)
     cols = columns(table)
     return [{c: row.get(c) for c in cols} for row in table]  # rectangular: a column for every output
@@ -69,6 +72,21 @@ def write_csv(table: List[dict], path) -> Path:
         for row in table:
             w.writerow([_cell(row.get(c)) for c in cols])
     return path
+
+
+def _import_pyarrow():
+    try:
+        import pyarrow  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        pass
+
+
+def preload_parquet() -> threading.Thread:
+    """Imports pyarrow on a background thread (while the parent waits for its workers)."""
+    thread = threading.Thread(target=_import_pyarrow, name="coilspring-preload-pyarrow", daemon=True)
+    thread.start()
+    return thread
 
 
 def write_parquet(table: List[dict], path):
@@ -103,7 +121,7 @@ def read_csv(path) -> List[dict]:
                     row[k] = None
                 elif k in TEXT_COLUMNS or k.endswith("_label"):
                     row[k] = v
-                elif k in ("variant", "attempts"):
+                elif k in ("variant", "attempts", "retries"):
                     row[k] = int(v)
                 else:
                     try:
