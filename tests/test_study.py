@@ -180,6 +180,27 @@ def test_kt_peak_is_the_first_resonance_and_the_maximum_near_it():
     assert first_peak(grid, np.full_like(grid, 5.0), 1.0, kt_of) == (None, None)  # no resonance, no peak
 
 
+def test_first_prominent_peak_is_scipys_first_peak():
+    """study/peaks.py against scipy.signal.find_peaks(x, prominence=p)[0][0] on random curves
+    with plateaus (rounded values), noise and smooth resonances, over a range of thresholds."""
+    from scipy.signal import find_peaks
+
+    from coilspring.study.peaks import first_prominent_peak
+
+    rng = np.random.default_rng(7)
+    f = np.linspace(1, 200, 400)
+    curves = [np.round(rng.normal(size=n), 1) for n in (3, 5, 40, 200)]
+    curves += [rng.random(300), np.full(50, 2.0), np.arange(30.0), np.arange(30.0)[::-1]]
+    curves += [np.abs(1.0 / (1 - (f / f0) ** 2 + 0.05j)) + 0.01 * rng.random(f.size) for f0 in (30.0, 90.0, 150.0)]
+    checked = 0
+    for x in curves:
+        for p in (0.0, 0.05, 0.3, 1.0, 5.0, 50.0):
+            idx, _ = find_peaks(x, prominence=p)
+            assert first_prominent_peak(x, p) == (int(idx[0]) if idx.size else None), (x.size, p)
+            checked += idx.size > 0
+    assert checked > 20  # most cases do have a peak
+
+
 def test_rows_are_what_the_models_give(serial):
     """Each row against the models called directly on its spec, and the chain's k against the
     closed form G d^4 / (8 D^3 n_a) (the chain reproduces it to rounding)."""

@@ -24,8 +24,9 @@ import numpy as np
 #: Environment variables a worker must see as 1 before numpy / the C++ core load.
 #: OMP_THREAD_LIMIT caps every OpenMP team, also those that name their size: CHOLMOD's
 #: supernodal factorisation (Debian's SuiteSparse 5) runs num_threads(4) teams whatever
-#: OMP_NUM_THREADS says, and their spinning threads took 10-20 % of a core from the other
-#: worker (measured: CPU per flexible variant 0.75 s with the limit, 0.85 s without).
+#: OMP_NUM_THREADS says, and their spinning threads took CPU from the other worker (measured on
+#: the loaded 2-core development machine, 6 flexible coarse variants in one process: CPU per
+#: variant 0.65-0.67 s with the limit, 0.75-0.97 s without; the outputs are bit-identical).
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OMP_THREAD_LIMIT", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 MODE_COLUMNS = 10
 #: A |K_t| maximum counts as a peak when it stands out this much (times k) from its surroundings,
@@ -60,12 +61,12 @@ def first_peak(freqs, kt_abs, k, kt_of):
     PEAK_PROMINENCE * k, refined by a bounded scalar search between its grid neighbours
     (|K_t(f)| evaluated by ``kt_of``). Returns (frequency, |K_t|) or (None, None)."""
     from scipy.optimize import minimize_scalar
-    from scipy.signal import find_peaks
 
-    idx, _ = find_peaks(kt_abs, prominence=PEAK_PROMINENCE * abs(k))
-    if idx.size == 0:
+    from coilspring.study.peaks import first_prominent_peak
+
+    i = first_prominent_peak(kt_abs, PEAK_PROMINENCE * abs(k))
+    if i is None:
         return None, None
-    i = int(idx[0])
     lo, hi = freqs[i - 1], freqs[i + 1]
     res = minimize_scalar(lambda f: -kt_of(f), bounds=(lo, hi), method="bounded",
                           options=dict(xatol=PEAK_XTOL * freqs[i]))
@@ -83,9 +84,8 @@ def os_threads():
 
 
 def warm_up() -> None:
-    """Imports what evaluate_variant uses (models, scipy's peak search), once per worker."""
+    """Imports what evaluate_variant uses (models, scipy's peak refinement), once per worker."""
     import scipy.optimize  # noqa: F401
-    import scipy.signal  # noqa: F401
 
     from coilspring.models import registry  # noqa: F401
 
