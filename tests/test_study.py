@@ -284,6 +284,18 @@ def test_flexible_stress_columns_are_the_models_stress_per_mm(tmp_path):
     assert row["flexible.f1_label"] == "expansion" and row["flexible.k_N_per_m"] == model.static_stiffness()
 
 
+def test_a_flexible_variant_runs_on_one_thread_in_its_worker(tmp_path):
+    """The flexible model's reduction factorises with CHOLMOD, whose supernodal code asks for
+    OpenMP teams of 4 whatever OMP_NUM_THREADS says: in a study worker (OMP_THREAD_LIMIT=1) the
+    process still has one thread after the variant."""
+    d = make_definition(cs.presets.paper().to_dict(), [parse_vary("wire_diameter=0.040")], models=("flexible",),
+                        analyses=("stiffness",))
+    r = run_study(d, tmp_path, workers=1, quiet=True, report=False)
+    assert r.count("ok") == 1 and r.executor == "1 local worker processes"
+    worker = json.loads(next((tmp_path / "variants").glob("*.json")).read_text())["worker"]
+    assert worker["env"]["OMP_THREAD_LIMIT"] == "1" and worker["threads"] == 1
+
+
 def test_cli_study_and_its_errors(tmp_path, capsys):
     from coilspring.cli import main
 
@@ -314,6 +326,7 @@ def test_two_local_processes_give_the_same_table(tmp_path, serial):
             if json.loads(p.read_text())["status"] == "ok"]
     assert len({w["pid"] for w in envs}) == 2
     assert all(w["env"][v] == "1" for w in envs for v in THREAD_VARIABLES)
+    assert all(w["threads"] == 1 for w in envs)  # no BLAS or OpenMP pool in a worker
 
 
 def test_dead_workers_cost_no_variant(tmp_path, serial):
