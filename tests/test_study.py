@@ -201,6 +201,24 @@ def test_first_prominent_peak_is_scipys_first_peak():
     assert checked > 20  # most cases do have a peak
 
 
+def test_golden_section_finds_closed_form_maxima_to_its_bracket_width():
+    """maximise_bracketed against maxima known in closed form: a parabola, and the hysteretic
+    resonance 1 / |1 - r^2 + i eta| whose peak is at r = 1 (the study's |K_t| peak). The
+    maximum stays in the final bracket, which is at most xatol wide."""
+    from coilspring.study.peaks import maximise_bracketed
+
+    for x0, lo, hi in ((0.3, 0.0, 1.0), (0.999, 0.0, 1.0), (-2.5, -3.0, 7.0)):
+        x, fx = maximise_bracketed(lambda x: -(x - x0) ** 2, lo, hi, 1e-9)
+        assert abs(x - x0) <= 1e-9 and fx == -(x - x0) ** 2
+    f0, eta = 47.3, 0.02
+    res = lambda f: 1.0 / abs(1 - (f / f0) ** 2 + 1j * eta)
+    for lo, hi in ((46.0, 47.5), (47.2999, 49.0)):
+        x, h = maximise_bracketed(res, lo, hi, 1e-7 * f0)
+        assert abs(x - f0) <= 1e-7 * f0 and h == res(x) and h <= 1 / eta
+    with pytest.raises(ValueError, match="lo < hi"):
+        maximise_bracketed(res, 2.0, 1.0, 1e-3)
+
+
 def test_rows_are_what_the_models_give(serial):
     """Each row against the models called directly on its spec, and the chain's k against the
     closed form G d^4 / (8 D^3 n_a) (the chain reproduces it to rounding)."""

@@ -32,7 +32,7 @@ MODE_COLUMNS = 10
 #: A |K_t| maximum counts as a peak when it stands out this much (times k) from its surroundings,
 #: so that weakly coupled modes' wiggles are not taken for the first resonance.
 PEAK_PROMINENCE = 0.05
-#: Relative frequency tolerance of the peak refinement.
+#: Relative frequency tolerance of the peak refinement (the final bracket's width).
 PEAK_XTOL = 1e-7
 
 
@@ -58,20 +58,15 @@ def peak_grid(mode_frequencies, band, loss_factor) -> np.ndarray:
 
 def first_peak(freqs, kt_abs, k, kt_of):
     """The first |K_t| peak: the lowest local maximum on the grid with a prominence of at least
-    PEAK_PROMINENCE * k, refined by a bounded scalar search between its grid neighbours
+    PEAK_PROMINENCE * k, refined by a golden-section search between its grid neighbours
     (|K_t(f)| evaluated by ``kt_of``). Returns (frequency, |K_t|) or (None, None)."""
-    from scipy.optimize import minimize_scalar
-
-    from coilspring.study.peaks import first_prominent_peak
+    from coilspring.study.peaks import first_prominent_peak, maximise_bracketed
 
     i = first_prominent_peak(kt_abs, PEAK_PROMINENCE * abs(k))
     if i is None:
         return None, None
-    lo, hi = freqs[i - 1], freqs[i + 1]
-    res = minimize_scalar(lambda f: -kt_of(f), bounds=(lo, hi), method="bounded",
-                          options=dict(xatol=PEAK_XTOL * freqs[i]))
-    f, h = (float(res.x), -float(res.fun)) if -res.fun >= kt_abs[i] else (float(freqs[i]), float(kt_abs[i]))
-    return f, h
+    f, h = maximise_bracketed(kt_of, float(freqs[i - 1]), float(freqs[i + 1]), PEAK_XTOL * float(freqs[i]))
+    return (float(f), float(h)) if h >= kt_abs[i] else (float(freqs[i]), float(kt_abs[i]))
 
 
 def os_threads():
@@ -84,10 +79,9 @@ def os_threads():
 
 
 def warm_up() -> None:
-    """Imports what evaluate_variant uses (models, scipy's peak refinement), once per worker."""
-    import scipy.optimize  # noqa: F401
-
+    """Imports what evaluate_variant uses (the models), once per worker."""
     from coilspring.models import registry  # noqa: F401
+    from coilspring.study import peaks  # noqa: F401
 
 
 def _model_outputs(name, spec, task, cache, out, timings):
