@@ -25,7 +25,7 @@ import study_faults  # noqa: E402
 VARY = ("wire_diameter=0.038:0.042:3", "active_coils=3.5:3.95:4")
 N_INVALID = 2
 #: Columns that differ between runs by nature.
-RUN_COLUMNS = ("seconds", "cpu_seconds", "attempts")
+RUN_COLUMNS = ("seconds", "cpu_seconds", "attempts", "retries")
 
 
 def chain_wave_study(**kw):
@@ -94,7 +94,7 @@ def test_study_file_with_limits_and_bad_keys(tmp_path):
     with pytest.raises(InvalidParameterError, match=r"study\.workers: unknown key"):
         load_study(f)
     f.write_text('[vary]\nwire_diameter = {values = [0.04]}\n[ride]\nspeed = 44.4\n')
-    with pytest.raises(InvalidParameterError, match="ride: fatigue damage per km is not wired"):
+    with pytest.raises(InvalidParameterError, match=r"ride\.speed: unknown key"):
         load_study(f)
 
 
@@ -180,6 +180,45 @@ def test_kt_peak_is_the_first_resonance_and_the_maximum_near_it():
     assert first_peak(grid, np.full_like(grid, 5.0), 1.0, kt_of) == (None, None)  # no resonance, no peak
 
 
+def test_first_prominent_peak_is_scipys_first_peak():
+    """study/peaks.py against scipy.signal.find_peaks(x, prominence=p)[0][0] on random curves
+    with plateaus (rounded values), noise and smooth resonances, over a range of thresholds."""
+    from scipy.signal import find_peaks
+
+    from coilspring.study.peaks import first_prominent_peak
+
+    rng = np.random.default_rng(7)
+    f = np.linspace(1, 200, 400)
+    curves = [np.round(rng.normal(size=n), 1) for n in (3, 5, 40, 200)]
+    curves += [rng.random(300), np.full(50, 2.0), np.arange(30.0), np.arange(30.0)[::-1]]
+    curves += [np.abs(1.0 / (1 - (f / f0) ** 2 + 0.05j)) + 0.01 * rng.random(f.size) for f0 in (30.0, 90.0, 150.0)]
+    checked = 0
+    for x in curves:
+        for p in (0.0, 0.05, 0.3, 1.0, 5.0, 50.0):
+            idx, _ = find_peaks(x, prominence=p)
+            assert first_prominent_peak(x, p) == (int(idx[0]) if idx.size else None), (x.size, p)
+            checked += idx.size > 0
+    assert checked > 20  # most cases do have a peak
+
+
+def test_golden_section_finds_closed_form_maxima_to_its_bracket_width():
+    """maximise_bracketed against maxima known in closed form: a parabola, and the hysteretic
+    resonance 1 / |1 - r^2 + i eta| whose peak is at r = 1 (the study's |K_t| peak). The
+    maximum stays in the final bracket, which is at most xatol wide."""
+    from coilspring.study.peaks import maximise_bracketed
+
+    for x0, lo, hi in ((0.3, 0.0, 1.0), (0.999, 0.0, 1.0), (-2.5, -3.0, 7.0)):
+        x, fx = maximise_bracketed(lambda x: -(x - x0) ** 2, lo, hi, 1e-9)
+        assert abs(x - x0) <= 1e-9 and fx == -(x - x0) ** 2
+    f0, eta = 47.3, 0.02
+    res = lambda f: 1.0 / abs(1 - (f / f0) ** 2 + 1j * eta)
+    for lo, hi in ((46.0, 47.5), (47.2999, 49.0)):
+        x, h = maximise_bracketed(res, lo, hi, 1e-7 * f0)
+        assert abs(x - f0) <= 1e-7 * f0 and h == res(x) and h <= 1 / eta
+    with pytest.raises(ValueError, match="lo < hi"):
+        maximise_bracketed(res, 2.0, 1.0, 1e-3)
+
+
 def test_rows_are_what_the_models_give(serial):
     """Each row against the models called directly on its spec, and the chain's k against the
     closed form G d^4 / (8 D^3 n_a) (the chain reproduces it to rounding)."""
@@ -263,6 +302,18 @@ def test_flexible_stress_columns_are_the_models_stress_per_mm(tmp_path):
     assert row["flexible.f1_label"] == "expansion" and row["flexible.k_N_per_m"] == model.static_stiffness()
 
 
+def test_a_flexible_variant_runs_on_one_thread_in_its_worker(tmp_path):
+    """The flexible model's reduction factorises with CHOLMOD, whose supernodal code asks for
+    OpenMP teams of 4 whatever OMP_NUM_THREADS says: in a study worker (OMP_THREAD_LIMIT=1) the
+    process still has one thread after the variant."""
+    d = make_definition(cs.presets.paper().to_dict(), [parse_vary("wire_diameter=0.040")], models=("flexible",),
+                        analyses=("stiffness",))
+    r = run_study(d, tmp_path, workers=1, quiet=True, report=False)
+    assert r.count("ok") == 1 and r.executor == "1 local worker processes"
+    worker = json.loads(next((tmp_path / "variants").glob("*.json")).read_text())["worker"]
+    assert worker["env"]["OMP_THREAD_LIMIT"] == "1" and worker["threads"] == 1
+
+
 def test_cli_study_and_its_errors(tmp_path, capsys):
     from coilspring.cli import main
 
@@ -293,6 +344,7 @@ def test_two_local_processes_give_the_same_table(tmp_path, serial):
             if json.loads(p.read_text())["status"] == "ok"]
     assert len({w["pid"] for w in envs}) == 2
     assert all(w["env"][v] == "1" for w in envs for v in THREAD_VARIABLES)
+    assert all(w["threads"] == 1 for w in envs)  # no BLAS or OpenMP pool in a worker
 
 
 def test_dead_workers_cost_no_variant(tmp_path, serial):
@@ -312,10 +364,13 @@ def test_dead_workers_cost_no_variant(tmp_path, serial):
                   evaluate=study_faults.evaluate_or_die, on_start=kill_sixth)
     assert len(killed) == 1 and len(r.rows) == 12
     retried = next(x for x in r.rows if x["hash"] == killed[0])
-    assert retried["status"] == "ok" and retried["attempts"] == 2
+    assert retried["status"] == "ok" and retried["attempts"] == 2 and retried["retries"] == 1
     failed = [x for x in r.rows if x["status"] == "failed"]
     assert [x["hash"] for x in failed] == [doomed]
-    assert "SIGKILL" in failed[0]["error"] and failed[0]["attempts"] == 2
+    assert "SIGKILL" in failed[0]["error"] and failed[0]["attempts"] == 2 and failed[0]["retries"] == 1
+    others = [x for x in r.rows if x["status"] == "ok" and x["hash"] != killed[0]]
+    assert others and all(x["attempts"] == 1 and x["retries"] == 0 for x in others)
+    assert table.read_csv(tmp_path / "results.csv")[retried["variant"]]["retries"] == 1
     assert_same_table([x for x in serial.rows if x["hash"] != doomed], [x for x in r.rows if x["hash"] != doomed])
 
 
@@ -358,24 +413,36 @@ def dask_client():
 
 
 def test_two_dask_workers_give_the_same_table_even_when_one_is_killed(tmp_path, serial, dask_client):
-    """A 2-worker local Dask cluster; halfway through, one worker process is killed (SIGKILL):
-    the scheduler runs its variants again on the other worker (the nanny restarts the dead one),
-    and the table is complete and equal to the serial one."""
-    pids = list(dask_client.run(os.getpid).values())
-    assert len(pids) == 2
-    count = []
+    """A 2-worker local Dask cluster; halfway through, a worker process that is running a
+    variant is killed (SIGKILL): the scheduler runs its variant again on the other worker (the
+    nanny restarts the dead one), the table is complete and equal to the serial one, and the
+    variants it was running say retries >= 1 (the scheduler's count)."""
+    pid_of = dask_client.run(os.getpid)
+    assert len(pid_of) == 2
+    count, killed = [], []
 
     def kill_halfway(record):
         count.append(record["hash"])
-        if len(count) == N_INVALID + 5:
-            os.kill(pids[0], signal.SIGKILL)
+        if len(count) >= N_INVALID + 5 and not killed:
+            busy = [a for a, keys in dask_client.processing().items() if keys and a in pid_of]
+            if busy:
+                killed.append(pid_of[busy[0]])
+                os.kill(pid_of[busy[0]], signal.SIGKILL)
 
     r = run_study(chain_wave_study(), tmp_path, scheduler=dask_client, quiet=True, report=False,
                   on_record=kill_halfway)
     assert r.executor.startswith("Dask scheduler tcp://127.0.0.1:")
+    assert len(killed) == 1
     assert len(r.rows) == 12 and r.count("failed") == 0 and len(count) == 12
     assert_same_table(serial.rows, r.rows)
-    workers = [json.loads(p.read_text())["worker"] for p in (tmp_path / "variants").glob("*.json")
-               if json.loads(p.read_text())["status"] == "ok"]
+    records = [json.loads(p.read_text()) for p in (tmp_path / "variants").glob("*.json")]
+    workers = [x["worker"] for x in records if x["status"] == "ok"]
     assert all(w["env"][v] == "1" for w in workers for v in THREAD_VARIABLES)
-    assert {w["pid"] for w in workers} & set(pids)
+    assert {w["pid"] for w in workers} & set(pid_of.values())
+    ok = [x for x in r.rows if x["status"] == "ok"]
+    # The variants the dead worker was running come back with retries >= 1 (more if the
+    # restarted worker dies again: Dask's nanny may be closed and its worker killed meanwhile).
+    retried = [x for x in ok if x["retries"] >= 1]
+    assert retried and all(isinstance(x["retries"], int) and x["retries"] >= 0 for x in ok)
+    by_hash = {x["hash"]: x for x in records}
+    assert all(by_hash[x["hash"]]["worker"]["pid"] != killed[0] for x in retried)  # finished elsewhere

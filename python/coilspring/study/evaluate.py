@@ -9,7 +9,8 @@ returns plain numbers. Columns (SI units unless the name says otherwise), per mo
 - ``M.kt_peak_Hz``, ``M.kt_peak_N_per_m``: the first peak of |K_t| in the band (see first_peak);
 - ``M.stress_static_MPa_per_mm.P``, ``M.stress_kt_peak_MPa_per_mm.P``: von Mises stress amplitude
   per mm of top-seat displacement at the model's stress point P (the gauges), quasi-static
-  (0 Hz) and at the first K_t peak; only models that recover stress (flexible).
+  (0 Hz) and at the first K_t peak; only models that recover stress (flexible);
+- with ride settings, the fatigue damage per km and life in km at every gauge (study/ride.py).
 """
 from __future__ import annotations
 
@@ -21,12 +22,17 @@ import traceback
 import numpy as np
 
 #: Environment variables a worker must see as 1 before numpy / the C++ core load.
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+#: OMP_THREAD_LIMIT caps every OpenMP team, also those that name their size: CHOLMOD's
+#: supernodal factorisation (Debian's SuiteSparse 5) runs num_threads(4) teams whatever
+#: OMP_NUM_THREADS says, and their spinning threads took CPU from the other worker (measured on
+#: the loaded 2-core development machine, 6 flexible coarse variants in one process: CPU per
+#: variant 0.65-0.67 s with the limit, 0.75-0.97 s without; the outputs are bit-identical).
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OMP_THREAD_LIMIT", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 MODE_COLUMNS = 10
 #: A |K_t| maximum counts as a peak when it stands out this much (times k) from its surroundings,
 #: so that weakly coupled modes' wiggles are not taken for the first resonance.
 PEAK_PROMINENCE = 0.05
-#: Relative frequency tolerance of the peak refinement.
+#: Relative frequency tolerance of the peak refinement (the final bracket's width).
 PEAK_XTOL = 1e-7
 
 
@@ -52,20 +58,30 @@ def peak_grid(mode_frequencies, band, loss_factor) -> np.ndarray:
 
 def first_peak(freqs, kt_abs, k, kt_of):
     """The first |K_t| peak: the lowest local maximum on the grid with a prominence of at least
-    PEAK_PROMINENCE * k, refined by a bounded scalar search between its grid neighbours
+    PEAK_PROMINENCE * k, refined by a golden-section search between its grid neighbours
     (|K_t(f)| evaluated by ``kt_of``). Returns (frequency, |K_t|) or (None, None)."""
-    from scipy.optimize import minimize_scalar
-    from scipy.signal import find_peaks
+    from coilspring.study.peaks import first_prominent_peak, maximise_bracketed
 
-    idx, _ = find_peaks(kt_abs, prominence=PEAK_PROMINENCE * abs(k))
-    if idx.size == 0:
+    i = first_prominent_peak(kt_abs, PEAK_PROMINENCE * abs(k))
+    if i is None:
         return None, None
-    i = int(idx[0])
-    lo, hi = freqs[i - 1], freqs[i + 1]
-    res = minimize_scalar(lambda f: -kt_of(f), bounds=(lo, hi), method="bounded",
-                          options=dict(xatol=PEAK_XTOL * freqs[i]))
-    f, h = (float(res.x), -float(res.fun)) if -res.fun >= kt_abs[i] else (float(freqs[i]), float(kt_abs[i]))
-    return f, h
+    f, h = maximise_bracketed(kt_of, float(freqs[i - 1]), float(freqs[i + 1]), PEAK_XTOL * float(freqs[i]))
+    return (float(f), float(h)) if h >= kt_abs[i] else (float(freqs[i]), float(kt_abs[i]))
+
+
+def os_threads():
+    """The number of OS threads of this process (Linux), None where unknown: a local worker
+    should have one after a variant (no BLAS or OpenMP pool)."""
+    try:
+        return len(os.listdir("/proc/self/task"))
+    except OSError:
+        return None
+
+
+def warm_up() -> None:
+    """Imports what evaluate_variant uses (the models), once per worker."""
+    from coilspring.models import registry  # noqa: F401
+    from coilspring.study import peaks  # noqa: F401
 
 
 def _model_outputs(name, spec, task, cache, out, timings):
@@ -130,14 +146,17 @@ def evaluate_variant(task: dict) -> dict:
             stage = name
             _model_outputs(name, spec, task, cache, record["outputs"], record["timings"])
         if task.get("ride") is not None:
-            from coilspring.study import fatigue_hook
+            from coilspring.study.ride import damage_columns
 
-            stage = "fatigue"
-            record["outputs"][fatigue_hook.COLUMN] = fatigue_hook.damage_per_km(cache, spec, task["ride"])
+            stage = "ride"
+            t = time.perf_counter()
+            record["outputs"].update(damage_columns(spec, task["ride"]))
+            record["timings"]["ride"] = time.perf_counter() - t
     except Exception as err:  # recorded, so that the study goes on (a worker death is the runner's job)
         record["status"] = "failed"
         record["error"] = f"{stage}: {type(err).__name__}: {err}"
         record["traceback"] = traceback.format_exc(limit=4)
     record["seconds"] = time.perf_counter() - start
     record["cpu_seconds"] = time.process_time() - cpu_start  # all threads of the worker: its true cost
+    record["worker"]["threads"] = os_threads()
     return record
