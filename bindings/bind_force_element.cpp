@@ -8,6 +8,11 @@ using namespace coilspring;
 
 void bind_force_element(py::module_& m) {
     m.attr("REDUCED_MODEL_FORMAT_VERSION") = kReducedModelFormatVersion;
+    py::class_<StateSpaceRealization>(m, "StateSpaceRealization")
+        .def(py::init<>())
+        .def_readwrite("poles", &StateSpaceRealization::poles)
+        .def_readwrite("input", &StateSpaceRealization::input)
+        .def_readwrite("output", &StateSpaceRealization::output);
     py::class_<ReducedModel>(m, "ReducedModel")
         .def(py::init<>())
         .def_readwrite("kind", &ReducedModel::kind)
@@ -17,6 +22,7 @@ void bind_force_element(py::module_& m) {
         .def_readwrite("seat_dofs", &ReducedModel::seat_dofs)
         .def_readwrite("point_names", &ReducedModel::point_names)
         .def_readwrite("stress", &ReducedModel::stress)
+        .def_readwrite("state_space", &ReducedModel::state_space)
         .def("validate", &ReducedModel::validate);
     m.def("write_reduced_model", &write_reduced_model, py::arg("path"), py::arg("model"));
     m.def("read_reduced_model", &read_reduced_model, py::arg("path"));

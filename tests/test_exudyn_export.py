@@ -113,6 +113,7 @@ def test_sweep_bottom_force_matches_ours_away_from_resonances(exported):
     64 and 72 Hz resonances, differed by 1.3 %: at 100 Hz/s the free ringing of those modes,
     decay time 1/(zeta w) = 0.45 s, dominates there and carries the integrator's period error.)"""
     from coilspring.excitation import LinearSweep
+    from coilspring.workbench.sweep_windows import off_resonance_windows, windowed_rms_difference
 
     flex, loaded = exported
     ex = LinearSweep(amplitude=1e-3, f_start=1.0, f_end=200.0, duration=2.0, fade_in=0.2)
@@ -141,15 +142,8 @@ def test_sweep_bottom_force_matches_ours_away_from_resonances(exported):
     start = slice(400, 600)
     sign = np.sign(np.dot(theirs[start], ours.force_bottom[start]))
     theirs = sign * theirs
-    modes = flex.frequencies
-    window, checked = 100, 0
-    for i in range(400, len(ours.t) - window, window):
-        sl = slice(i, i + window)
-        lo, hi = ours.frequency[sl].min(), ours.frequency[sl].max()
-        margin = np.maximum(0.10 * modes, 2.0)
-        if np.any((modes + margin > lo) & (modes - margin < hi)):
-            continue
-        rms = np.sqrt(np.mean(ours.force_bottom[sl] ** 2))
-        assert np.sqrt(np.mean((theirs[sl] - ours.force_bottom[sl]) ** 2)) <= 0.01 * rms, f"{lo:.1f}-{hi:.1f} Hz"
-        checked += 1
-    assert checked >= 4
+    windows = off_resonance_windows(ours.frequency, flex.frequencies, 100, start=400, margin_ratio=0.10)
+    diff = windowed_rms_difference(ours.force_bottom, theirs, windows)
+    worst = int(np.argmax(diff))
+    assert diff[worst] <= 0.01, f"{ours.frequency[windows[worst]].min():.1f} Hz: {diff[worst]:.3%}"
+    assert len(windows) >= 4

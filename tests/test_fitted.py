@@ -11,6 +11,7 @@ from coilspring.excitation import LinearSweep
 from coilspring.fitting import FitError
 from coilspring.models import registry
 from coilspring.models.fitted import FittedSpring
+from coilspring.workbench.sweep_windows import off_resonance_windows, windowed_rms_difference
 
 TOL = 0.02  # the target: |K_fit - K| <= 2 % of max(|K|, k)
 
@@ -78,21 +79,14 @@ def test_sweep_matches_the_flexible_model_away_from_resonances(models):
     a = flex.simulate(ex, sample_rate=2000.0)
     b = fitted.simulate(ex, sample_rate=2000.0)
     assert np.allclose(a.t, b.t, rtol=0, atol=1e-12) and np.allclose(a.displacement, b.displacement, rtol=1e-12, atol=1e-15)
-    modes = flex.frequencies
-    window = 100  # 0.05 s, 5 Hz of the sweep
-    checked = 0
-    for i in range(400, len(a.t) - window, window):  # after the fade-in
-        sl = slice(i, i + window)
-        f_lo, f_hi = a.frequency[sl].min(), a.frequency[sl].max()
-        # away from resonances: 3 % or 2 Hz from every constrained mode of the flexible model
-        margin = np.maximum(0.03 * modes, 2.0)
-        if np.any((modes + margin > f_lo) & (modes - margin < f_hi)):
-            continue
-        for fa, fb in ((a.force_bottom, b.force_bottom), (a.force_top, b.force_top)):
-            rms = np.sqrt(np.mean(fa[sl] ** 2))
-            assert np.sqrt(np.mean((fa[sl] - fb[sl]) ** 2)) <= TOL * rms, f"{f_lo:.1f}-{f_hi:.1f} Hz"
-        checked += 1
-    assert checked >= 8
+    # 0.05 s windows (5 Hz of the sweep) after the fade-in, 3 % or 2 Hz from every constrained
+    # mode of the flexible model
+    windows = off_resonance_windows(a.frequency, flex.frequencies, 100, start=400)
+    for fa, fb in ((a.force_bottom, b.force_bottom), (a.force_top, b.force_top)):
+        diff = windowed_rms_difference(fa, fb, windows)
+        worst = int(np.argmax(diff))
+        assert diff[worst] <= TOL, f"{a.frequency[windows[worst]].min():.1f} Hz: {diff[worst]:.3%}"
+    assert len(windows) >= 8
 
 
 def test_modes_are_the_lightly_damped_poles(models):

@@ -30,6 +30,7 @@ _LAZY = {
     "FlexibleModel": "coilspring.models.flexible",
     "FittedSpring": "coilspring.models.fitted",
     "FitError": "coilspring.fitting",
+    "fit_seat_matrix": "coilspring.fitting.seat_matrix",
 }
 
 

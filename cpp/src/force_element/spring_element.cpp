@@ -13,7 +13,8 @@ namespace coilspring {
 
 SpringElement::SpringElement(ReducedModel model, double rtol) : model_(std::move(model)), rtol_(rtol) {
     model_.validate();
-    stepper_ = std::make_unique<HermiteStepper>(model_.system, model_.contacts, rtol_);
+    if (model_.kind == "fitted") fitted_ = std::make_unique<StateSpaceStepper>(model_);
+    else stepper_ = std::make_unique<HermiteStepper>(model_.system, model_.contacts, rtol_);
     top_uz_ = seat_dof("top_uz");
     reset(0.0);
 }
@@ -40,6 +41,7 @@ double SpringElement::static_top_force(double deflection) const {
     const PartitionedSystem& S = model_.system;
     Eigen::VectorXd x = Eigen::VectorXd::Zero(seat_dof_count());
     x(top_uz_) = -deflection;
+    if (fitted_) return -(fitted_->static_stiffness() * x)(top_uz_);
     const Eigen::VectorXd q = static_equilibrium(S, x, model_.contacts);
     Eigen::VectorXd R = S.K_fp.transpose() * q + S.K_pp * x;
     for (const GapContact& g : model_.contacts) {
@@ -65,7 +67,7 @@ void SpringElement::set_preload_force(double force) {
     // The static force is piecewise linear and increasing in the deflection: regula falsi with
     // the Illinois rule (no stagnation at a contact kink) on a bracket from the open-coil rate.
     const PartitionedSystem& S = model_.system;
-    const double k0 = S.K_pp(top_uz_, top_uz_) -
+    const double k0 = fitted_ ? fitted_->static_stiffness()(top_uz_, top_uz_) : S.K_pp(top_uz_, top_uz_) -
                       S.K_fp.col(top_uz_).dot(Eigen::LDLT<Eigen::MatrixXd>(S.K_ff).solve(S.K_fp.col(top_uz_)));
     if (!(k0 > 0.0)) throw SolverError("preload force: the model has no positive axial stiffness");
     double lo = 0.0, f_lo = -force, hi = force / k0, f_hi = static_top_force(hi) - force;
@@ -97,6 +99,7 @@ void SpringElement::reset(double t0) {
     if (!std::isfinite(t0)) throw InvalidParameter("start time", "must be finite");
     const Eigen::Index m = seat_dof_count();
     if (next_x_.size() != m) next_x_ = next_v_ = Eigen::VectorXd::Zero(m);
+    if (fitted_) return fitted_->start(t0, installed() + next_x_, next_v_);
     stepper_->start(t0, installed() + next_x_, next_v_);
 }
 
@@ -115,10 +118,11 @@ void SpringElement::do_step(double t, double h) {
     if (!(std::abs(t - now) <= 1e-9 * std::max({1.0, std::abs(now), h})))
         throw InvalidParameter("step start", "must equal the element's time " + std::to_string(now) + " s (got " +
                                                  std::to_string(t) + " s)");
+    if (fitted_) return fitted_->step(h, installed() + next_x_, next_v_);
     stepper_->step(h, installed() + next_x_, next_v_);
 }
 
-Eigen::VectorXd SpringElement::seat_forces() { return -stepper_->reactions(); }
+Eigen::VectorXd SpringElement::seat_forces() { return fitted_ ? -fitted_->reactions() : -stepper_->reactions(); }
 
 Eigen::MatrixXd SpringElement::stress() const {
     const Eigen::Index P = point_count(), m = seat_dof_count();
@@ -140,11 +144,13 @@ Eigen::MatrixXd SpringElement::stress() const {
 
 int SpringElement::closed_contacts() const {
     int closed = 0;
+    if (fitted_) return closed;
     for (char a : stepper_->active_contacts()) closed += a ? 1 : 0;
     return closed;
 }
 
 Eigen::MatrixXd SpringElement::force_jacobian() const {
+    if (fitted_) return -fitted_->static_stiffness();
     const PartitionedSystem& S = model_.system;
     Eigen::MatrixXd Kff = S.K_ff, Kfp = S.K_fp, Kpp = S.K_pp;
     const std::vector<char>& active = stepper_->active_contacts();
@@ -160,13 +166,14 @@ Eigen::MatrixXd SpringElement::force_jacobian() const {
     return -(Kpp - Kfp.transpose() * Eigen::PartialPivLU<Eigen::MatrixXd>(Kff).solve(Kfp));
 }
 
-ElementState SpringElement::state() const { return {stepper_->state(), next_x_, next_v_}; }
+ElementState SpringElement::state() const { return {fitted_ ? fitted_->state() : stepper_->state(), next_x_, next_v_}; }
 
 void SpringElement::set_state(const ElementState& s) {
     const Eigen::Index m = seat_dof_count();
     if (s.next_x.size() != m || s.next_v.size() != m || !s.next_x.allFinite() || !s.next_v.allFinite())
         throw InvalidParameter("state", "next seat motion must be finite with one entry per seat DOF");
-    stepper_->set_state(s.stepper);
+    if (fitted_) fitted_->set_state(s.stepper);
+    else stepper_->set_state(s.stepper);
     next_x_ = s.next_x, next_v_ = s.next_v;
 }
 

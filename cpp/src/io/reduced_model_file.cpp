@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -104,6 +105,35 @@ private:
     std::size_t n_;
 };
 
+// Kind "fitted": no free DOFs, the modal realisation instead (reduced_model_file.hpp).
+void validate_fitted(ReducedModel& rm) {
+    PartitionedSystem& S = rm.system;
+    const Eigen::Index m = S.K_pp.rows();
+    const auto check = [](const char* name, Eigen::MatrixXd& b, Eigen::Index rows, Eigen::Index cols) {
+        if (b.size() == 0) b = Eigen::MatrixXd::Zero(rows, cols);
+        if (b.rows() != rows || b.cols() != cols || !b.allFinite())
+            throw InvalidParameter(name, "must be finite, " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                             " (kind fitted: no free DOFs)");
+    };
+    for (auto* b : {&S.M_ff, &S.C_ff, &S.K_ff}) check("free blocks", *b, 0, 0);
+    for (auto* b : {&S.M_fp, &S.C_fp, &S.K_fp}) check("coupling blocks", *b, 0, m);
+    check("K_pp", S.K_pp, m, m), check("C_pp", S.C_pp, m, m), check("M_pp", S.M_pp, m, m);
+    if (m == 0) throw InvalidParameter("K_pp", "kind fitted: needs at least one seat DOF");
+    if (static_cast<Eigen::Index>(rm.seat_dofs.size()) != m)
+        throw InvalidParameter("seat_dofs", "must have one label per prescribed DOF (" + std::to_string(m) + ")");
+    if (!rm.contacts.empty() || !rm.point_names.empty())
+        throw InvalidParameter("contacts, point_names", "kind fitted: has no contacts and no stress points");
+    rm.stress.resize(0, m);
+    const StateSpaceRealization& ss = rm.state_space;
+    const Eigen::Index K = ss.poles.size();
+    if (K == 0 || !ss.poles.allFinite() || (ss.poles.real().array() >= 0.0).any() || (ss.poles.imag().array() < 0.0).any())
+        throw InvalidParameter("state_space.poles", "must be at least one, finite, Re < 0 (stable), Im >= 0");
+    if (ss.input.rows() != K || ss.input.cols() != m || !ss.input.allFinite())
+        throw InvalidParameter("state_space.input", "must be finite, one row per pole and one column per seat DOF");
+    if (ss.output.rows() != m || ss.output.cols() != K || !ss.output.allFinite())
+        throw InvalidParameter("state_space.output", "must be finite, one row per seat DOF and one column per pole");
+}
+
 }  // namespace
 
 unsigned long crc32(const unsigned char* data, std::size_t n, unsigned long crc) {
@@ -114,6 +144,7 @@ unsigned long crc32(const unsigned char* data, std::size_t n, unsigned long crc)
 }
 
 void ReducedModel::validate() {
+    if (kind == "fitted") return validate_fitted(*this);
     system.validate();
     const Eigen::Index n = system.free_count(), m = system.prescribed_count();
     if (kind.empty()) throw InvalidParameter("kind", "must name the model (chain, flexible, beam)");
@@ -157,6 +188,13 @@ void write_reduced_model(const std::string& path, const ReducedModel& model_in) 
     w.text("seat_dofs", join(model.seat_dofs));
     w.text("point_names", join(model.point_names));
     w.matrix("stress", model.stress);
+    if (model.kind == "fitted") {
+        const StateSpaceRealization& ss = model.state_space;
+        Eigen::MatrixXd poles(ss.poles.size(), 2);
+        poles << ss.poles.real(), ss.poles.imag();
+        w.matrix("ss_poles", poles), w.matrix("ss_input", ss.input);
+        w.matrix("ss_output_re", ss.output.real()), w.matrix("ss_output_im", ss.output.imag());
+    }
 
     Writer file;
     file.bytes.assign(kMagic, kMagic + 8);
@@ -237,6 +275,18 @@ ReducedModel read_reduced_model(const std::string& path) {
     model.seat_dofs = split(text("seat_dofs"));
     model.point_names = split(text("point_names"));
     model.stress = matrix("stress");
+    if (model.kind == "fitted") {
+        const Eigen::MatrixXd& poles = matrix("ss_poles");
+        const Eigen::MatrixXd &re = matrix("ss_output_re"), &im = matrix("ss_output_im");
+        if (poles.cols() != 2 || re.rows() != im.rows() || re.cols() != im.cols())
+            bad(path, "state-space records disagree in size");
+        // parts set one by one: arithmetic (re + i im) would turn a stored -0.0 into +0.0
+        model.state_space.poles.resize(poles.rows());
+        model.state_space.poles.real() = poles.col(0), model.state_space.poles.imag() = poles.col(1);
+        model.state_space.input = matrix("ss_input");
+        model.state_space.output.resize(re.rows(), re.cols());
+        model.state_space.output.real() = re, model.state_space.output.imag() = im;
+    }
     try {
         model.validate();
     } catch (const InvalidParameter& e) {

@@ -12,8 +12,9 @@ def add_parser(sub, spec_option, mesh_option, quiet_option) -> None:
                                    "resources/) whose inputs are the seat displacements and velocities and whose "
                                    "outputs are the seat forces, stresses and contact state (docs/fmu.md).")
     spec_option(p)
-    p.add_argument("--model", default="chain", choices=("chain", "flexible", "beam"),
-                   help="which model runs inside (default: chain)")
+    p.add_argument("--model", default="chain", choices=("chain", "flexible", "beam", "fitted"),
+                   help="which model runs inside (default: chain; fitted: the state-space element fitted to the "
+                        "flexible model of --mesh, docs/multibody.md)")
     p.add_argument("--fmi", type=int, default=2, choices=(2, 3), help="FMI version (default: 2)")
     p.add_argument("--out", default="spring.fmu", help="the .fmu file to write (default: spring.fmu)")
     p.add_argument("--dofs", default="axial", choices=("axial", "all"),
@@ -56,6 +57,8 @@ def build_reduced_model(args):
     from coilspring.io.reduced_model import ReducedModelFile
 
     spec = resolve_spec(args.spec)
+    if args.model == "fitted":
+        return _fitted_reduced_model(spec, args)
     if args.model == "beam":
         raise InvalidParameterError("--model: the beam FMU (beam reduced by Craig-Bampton) is not available yet; "
                                     "use chain or flexible")
@@ -76,6 +79,17 @@ def build_reduced_model(args):
     points = _points(args.points) if args.points else None
     flex = FlexibleModel(solid, fmax=0.0, mode_count=args.modes, points=points, modal_ratio=args.damping_ratio)
     return ReducedModelFile.from_flexible(flex)
+
+
+def _fitted_reduced_model(spec, args):
+    """The fitted state-space element (kind "fitted"), fitted as the registry fits it."""
+    from coilspring.io.reduced_model import ReducedModelFile
+    from coilspring.models import registry
+
+    if args.contact or args.points or args.dofs != "axial":
+        raise InvalidParameterError("--contact, --points, --dofs all: the fitted element is axial, linear and "
+                                    "without stress points")
+    return ReducedModelFile.from_fitted(registry.build("fitted", spec, args.mesh).model)
 
 
 def export_fmu(args) -> int:

@@ -30,6 +30,14 @@ SEAT_DOFS = ("bottom_ux", "bottom_uy", "bottom_uz", "bottom_rx", "bottom_ry", "b
              "top_ux", "top_uy", "top_uz", "top_rx", "top_ry", "top_rz")
 
 
+def _complex(re, im):
+    """re + i im with the parts set one by one (arithmetic would turn a stored -0.0 into +0.0,
+    and the file would not be written back byte for byte)."""
+    out = np.empty(np.shape(re), dtype=complex)
+    out.real, out.imag = re, im
+    return out
+
+
 @dataclass
 class ReducedModelFile:
     """The content of a reduced-model file (see module docstring).
@@ -46,6 +54,9 @@ class ReducedModelFile:
     point_names: List[str] = field(default_factory=list)
     stress: np.ndarray = None
     description: str = ""
+    #: kind "fitted" only: the modal realisation {"poles": (K,) complex, "input": K x m,
+    #: "output": m x K complex} that replaces the free DOFs (coilspring.models.fitted).
+    state_space: dict = None
 
     def __post_init__(self):
         n = np.asarray(self.blocks["K_ff"]).shape[0]
@@ -62,6 +73,8 @@ class ReducedModelFile:
             raise InvalidParameterError(f"seat_dofs: must have one label per prescribed DOF ({m}), got {len(self.seat_dofs)}")
         if self.stress is None:
             self.stress = np.zeros((6 * len(self.point_names), m + n))
+        if self.kind == "fitted":
+            self._check_state_space(n, m)
         self.stress = np.asarray(self.stress, dtype=float)
         if self.stress.shape != (6 * len(self.point_names), m + n):
             raise InvalidParameterError(f"stress: must be {6 * len(self.point_names)} x {m + n}, got {self.stress.shape}")
@@ -87,6 +100,34 @@ class ReducedModelFile:
         return cls(kind="flexible", blocks=blocks, seat_dofs=seat, contacts=cts, point_names=list(flex.point_names),
                    stress=np.array(flex.point_stress_modes),
                    description=f"FlexibleModel: {len(flex.frequencies)} modes, {len(flex.point_names)} stress points")
+
+    @classmethod
+    def from_fitted(cls, fitted) -> "ReducedModelFile":
+        """A fitted state-space spring (coilspring.models.fitted.FittedSpring): its modal
+        realisation, the direct terms D (K_pp) and E (C_pp), no free DOFs."""
+        r = fitted.modal_realisation()
+        m = r["D"].shape[0]
+        blocks = {"M_ff": np.zeros((0, 0)), "C_ff": np.zeros((0, 0)), "K_ff": np.zeros((0, 0)),
+                  "M_fp": np.zeros((0, m)), "C_fp": np.zeros((0, m)), "K_fp": np.zeros((0, m)),
+                  "M_pp": np.zeros((m, m)), "C_pp": r["E"], "K_pp": r["D"]}
+        return cls(kind="fitted", blocks=blocks, seat_dofs=list(r["seat_dofs"]),
+                   state_space={k: r[k] for k in ("poles", "input", "output")},
+                   description=f"FittedSpring: {fitted.order} states fitted to {fitted.source}")
+
+    def _check_state_space(self, n, m):
+        ss = self.state_space or {}
+        try:
+            p = np.asarray(ss["poles"], dtype=complex).ravel()
+            b, c = np.asarray(ss["input"], dtype=float), np.asarray(ss["output"], dtype=complex)
+        except KeyError as e:
+            raise InvalidParameterError(f"state_space: kind fitted needs {e.args[0]!r}") from None
+        if n != 0 or self.contacts or self.point_names:
+            raise InvalidParameterError("state_space: kind fitted has no free DOFs, contacts or stress points")
+        if not (len(p) and np.all(np.isfinite(p)) and np.all(p.real < 0) and np.all(p.imag >= 0)):
+            raise InvalidParameterError("state_space.poles: must be at least one, finite, Re < 0 (stable), Im >= 0")
+        if b.shape != (len(p), m) or c.shape != (m, len(p)) or not (np.all(np.isfinite(b)) and np.all(np.isfinite(c))):
+            raise InvalidParameterError(f"state_space: input must be finite {len(p)} x {m}, output {m} x {len(p)}")
+        self.state_space = {"poles": p, "input": b, "output": c}
 
     # ------------------------------------------------------------------ file
     def to_bytes(self) -> bytes:
@@ -124,6 +165,12 @@ class ReducedModelFile:
         text("seat_dofs", "\n".join(self.seat_dofs))
         text("point_names", "\n".join(self.point_names))
         matrix("stress", self.stress)
+        if self.kind == "fitted":  # the same records, in the same order, as the C++ writer
+            ss = self.state_space
+            matrix("ss_poles", np.column_stack([ss["poles"].real, ss["poles"].imag]))
+            matrix("ss_input", ss["input"])
+            matrix("ss_output_re", ss["output"].real)
+            matrix("ss_output_im", ss["output"].imag)
         payload = b"".join(recs)
         head = MAGIC + struct.pack("<IIQ", FORMAT_VERSION, len(recs), len(payload)) + payload
         return head + struct.pack("<I", zlib.crc32(head) & 0xFFFFFFFF)
@@ -179,7 +226,11 @@ class ReducedModelFile:
                          mats["contact_a_prescribed"][:, j].copy(), float(mats["contact_stiffness"][j, 0]))
                         for j in range(nc)]
             split = lambda s: s.split("\n") if s else []
-            return cls(kind=texts["kind"], description=texts["description"], blocks={b: mats[b] for b in BLOCKS},
+            ss = None
+            if texts["kind"] == "fitted":
+                ss = {"poles": _complex(mats["ss_poles"][:, 0], mats["ss_poles"][:, 1]), "input": mats["ss_input"],
+                      "output": _complex(mats["ss_output_re"], mats["ss_output_im"])}
+            return cls(state_space=ss, kind=texts["kind"], description=texts["description"], blocks={b: mats[b] for b in BLOCKS},
                        seat_dofs=split(texts["seat_dofs"]), contacts=contacts,
                        point_names=split(texts["point_names"]), stress=mats["stress"])
         except KeyError as e:
@@ -199,7 +250,15 @@ class ReducedModelFile:
 
         rm = _core.ReducedModel()
         rm.kind, rm.description = self.kind, self.description
-        rm.system = partitioned_system(**self.blocks)
+        if self.kind == "fitted":  # no free DOFs: the C++ side checks this kind's own way
+            rm.system = _core.PartitionedSystem()
+            for name, block in self.blocks.items():
+                setattr(rm.system, name, np.asarray(block, dtype=float))
+            ss = _core.StateSpaceRealization()
+            ss.poles, ss.input, ss.output = self.state_space["poles"], self.state_space["input"], self.state_space["output"]
+            rm.state_space = ss
+        else:
+            rm.system = partitioned_system(**self.blocks)
         rm.contacts = [gap_contact(g, af, ap, k) for g, af, ap, k in self.contacts]
         rm.seat_dofs, rm.point_names = list(self.seat_dofs), list(self.point_names)
         rm.stress = self.stress

@@ -6,47 +6,25 @@ seat dynamic stiffness of another model (or of bench data).
     fitted.harmonic(freqs); fitted.simulate(LinearSweep(...)); fitted.modes(); fitted.state_space()
 
 Realisation (seat motions u = [z_bottom, z_top], reactions F = [R_bottom, R_top]):
-x' = A x + B u, F = C x + D u + E u'. The time domain propagates the state exactly for a
-cubic (Hermite) interpolation of the drive between steps, pole by pole (a diagonal system:
-scipy.signal.lfilter runs each pole's recursion in compiled code); docs/multibody.md says why
-this small dense step lives in numpy/scipy and what one step costs.
+x' = A x + B u, F = C x + D u + E u'. The time domain runs the C++ force element on the
+modal (pole-residue) realisation (reduced-model kind "fitted", the same element as the FMU):
+each state is propagated exactly for a cubic (Hermite) interpolation of the drive between
+steps, O(states) per step with weights computed once (docs/multibody.md).
 """
 from __future__ import annotations
 
 import time
-from math import factorial
 from typing import Optional
 
 import numpy as np
 
 from coilspring.errors import InvalidParameterError
-from coilspring.fitting.threads import single_threaded_blas
 from coilspring.fitting.spring import CHANNEL_VECTORS, CHANNELS, AxialFit, fit_axial
 from coilspring.results import HarmonicResponse, Modes, SimulationResult, frequency_vector
 
 #: The default band and grid of the fit [Hz].
 DEFAULT_BAND = (1.0, 200.0)
 DEFAULT_STEP_HZ = 0.25
-
-
-def _phi(z: np.ndarray, j: int) -> np.ndarray:
-    """phi_j(z) = sum_k z^k / (k + j)! (phi_0 = e^z), accurate for small |z| too."""
-    z = np.asarray(z, dtype=complex)
-    out = np.empty_like(z)
-    small = np.abs(z) < 0.5
-    zs = z[small]
-    term = np.full_like(zs, 1.0 / factorial(j))
-    acc = term.copy()
-    for k in range(1, 25):
-        term = term * zs / (k + j)
-        acc = acc + term
-    out[small] = acc
-    zl = z[~small]
-    p = np.exp(zl)
-    for i in range(j):
-        p = (p - 1.0 / factorial(i)) / zl
-    out[~small] = p
-    return out
 
 
 class FittedSpring:
@@ -184,13 +162,44 @@ class FittedSpring:
             E += c.d[0] * np.outer(v, v)
         return {"A": A, "B": B, "C": C, "D": D, "E": E}
 
+    def modal_realisation(self) -> dict:
+        """The realisation the C++ element steps (reduced-model kind "fitted"): per modal state j
+        x_j' = p_j x_j + b_j . u and R = Re sum_j c_j x_j + D u + E u', with u = [z_bottom,
+        z_top] [m] and R the reactions [bottom, top] [N]. Returns poles (K,) complex (Im > 0: a
+        conjugate pair, two real states), input (K x 2: b_j), output (2 x K complex: c_j with
+        the pair's factor 2), D, E (2 x 2) and the seat DOF labels. The same system as
+        :meth:`state_space` (its 2 x 2 blocks are these states' real and imaginary parts)."""
+        poles, inp, out = [], [], []
+        D, E = np.zeros((2, 2)), np.zeros((2, 2))
+        for ci, name in enumerate(CHANNELS):
+            c = self.fit.channels[name]
+            v = CHANNEL_VECTORS[ci]
+            k0 = 0.0 if name == "rigid" else 2.0 * self.fit.static_stiffness
+            # s r / (s - p) = r + r p / (s - p): the state carries r p, the direct term r.
+            factor = np.where(c.poles.imag == 0, 1.0, 2.0)
+            for p, r, f in zip(c.poles, c.residues[:, 0], factor):
+                poles.append(p.real + 0j if p.imag == 0 else p)
+                inp.append(v)
+                out.append(f * r * p * v)
+            D += (k0 + np.sum(factor * c.residues[:, 0].real)) * np.outer(v, v)
+            E += c.d[0] * np.outer(v, v)
+        return {"poles": np.array(poles, dtype=complex), "input": np.array(inp, dtype=float),
+                "output": np.array(out, dtype=complex).T.copy(), "D": D, "E": E,
+                "seat_dofs": ["bottom_uz", "top_uz"]}
+
+    def element(self):
+        """The C++ force element (coilspring._core.SpringElement) on this fit: the same one the
+        FMU and the C ABI run (reduced-model kind "fitted")."""
+        from coilspring.io.reduced_model import ReducedModelFile
+
+        return ReducedModelFile.from_fitted(self).element()
+
     # ---------------------------------------------------------- time domain
     def response(self, t, u, du) -> np.ndarray:
         """Reactions [bottom, top] (len(t) x 2) [N] for seat motions u, u' (len(t) x 2) sampled
-        on the uniform grid t, starting from the static equilibrium at u[0]. Exact for a
-        cubic Hermite interpolation of u between samples."""
-        from scipy.signal import lfilter
-
+        on the uniform grid t, starting from the static equilibrium at u[0] (quasi-static if
+        u'[0] is not zero). Exact for a cubic Hermite interpolation of u between samples: the
+        C++ element (StateSpaceStepper) propagates each modal state exactly."""
         t = np.asarray(t, dtype=float)
         u, du = np.asarray(u, dtype=float), np.asarray(du, dtype=float)
         if len(t) < 2 or u.shape != (len(t), 2) or du.shape != (len(t), 2):
@@ -198,34 +207,15 @@ class FittedSpring:
         h = float(t[1] - t[0])
         if not (h > 0 and np.allclose(np.diff(t), h, rtol=1e-9, atol=0)):
             raise InvalidParameterError("t: must be uniformly spaced and increasing")
-        with single_threaded_blas():  # tiny products: threads only add contention
-            return self._response(t, h, u, du)
-
-    def _response(self, t, h, u, du):
-        from scipy.signal import lfilter
-
-        out = np.zeros((len(t), 2))
-        for ci, name in enumerate(CHANNELS):
-            c = self.fit.channels[name]
-            v = CHANNEL_VECTORS[ci]
-            uc, duc = u @ v, du @ v
-            k0 = 0.0 if name == "rigid" else 2.0 * self.fit.static_stiffness
-            p, r = c.poles, c.residues[:, 0]
-            conj_factor = np.where(p.imag == 0, 1.0, 2.0)
-            fc = (k0 + np.sum(conj_factor * r.real)) * uc + c.d[0] * duc
-            z = p * h
-            I = [factorial(n) * h * _phi(z, n + 1) for n in range(4)]
-            # Weights of u_k, u'_k, u_k+1, u'_k+1 in x_k+1 = e^(p h) x_k + integral (rows) per pole.
-            W = np.array([I[0] - 3 * I[2] + 2 * I[3], h * (I[1] - 2 * I[2] + I[3]), 3 * I[2] - 2 * I[3],
-                          h * (I[3] - I[2])])
-            G = np.column_stack([uc[:-1], duc[:-1], uc[1:], duc[1:]]) @ W
-            a = np.exp(z)
-            X = np.empty((len(t), len(p)), dtype=complex)
-            X[0] = -uc[0] / p  # static equilibrium
-            for k in range(len(p)):  # x_k+1 = a x_k + g_k: one compiled recursion per pole
-                X[1:, k] = lfilter([1.0], [1.0, -a[k]], G[:, k], zi=np.array([a[k] * X[0, k]]))[0]
-            fc = fc + (X @ (conj_factor * r * p)).real
-            out += np.outer(fc, v)
+        e = self.element()
+        e.set_seat_motion(u[0], du[0])
+        e.reset(float(t[0]))
+        out = np.empty((len(t), 2))
+        out[0] = -e.seat_forces()
+        start, cpu = time.perf_counter(), time.process_time()
+        F, _ = e.run(h, u[1:], du[1:])
+        self._last_run_seconds = (time.perf_counter() - start, time.process_time() - cpu)  # for simulate's stats
+        out[1:] = -F
         return out
 
     def simulate(self, excitation, *, sample_rate: float = 2000.0, steps_per_sample: Optional[int] = None,
@@ -255,10 +245,12 @@ class FittedSpring:
         du = np.column_stack([np.zeros_like(ds), ds])
         F = self.response(t_int, u, du)[::sub]
         wall = time.perf_counter() - start
+        stepping = self._last_run_seconds
         t = t_int[::sub]
         return SimulationResult(t=t, displacement=s[::sub].copy(), force_top=F[:, 1].copy(),
                                 force_bottom=-F[:, 0].copy(), frequency=np.asarray(excitation.inst_frequency(t)),
-                                stats={"steps": len(t_int) - 1, "states": self.order, "wall_seconds": wall})
+                                stats={"steps": len(t_int) - 1, "states": self.order, "wall_seconds": wall,
+                                       "element_seconds": stepping[0], "element_cpu_seconds": stepping[1]})
 
 
 __all__ = ["FittedSpring"]

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "coilspring/dynamics/hermite_stepper.hpp"
+#include "coilspring/force_element/state_space_stepper.hpp"
 #include "coilspring/io/reduced_model_file.hpp"
 
 namespace coilspring {
@@ -53,14 +54,14 @@ public:
     void set_seat_motion(const Eigen::VectorXd& x, const Eigen::VectorXd& v);
     // Advances from t (= time(), to 1e-9 relative) to t + h, h > 0.
     void do_step(double t, double h);
-    double time() const { return stepper_->time(); }
+    double time() const { return fitted_ ? fitted_->time() : stepper_->time(); }
 
     // Force (moment) on each seat DOF's body [N, N m]: minus the reaction the seat applies.
     Eigen::VectorXd seat_forces();
     // points x 7: von Mises, then xx, yy, zz, xy, yz, zx [Pa].
     Eigen::MatrixXd stress() const;
     int closed_contacts() const;
-    long contact_events() const { return stepper_->contact_events(); }
+    long contact_events() const { return fitted_ ? 0 : stepper_->contact_events(); }
     // d(seat_forces) / d(seat displacement) in static equilibrium at the current contact state:
     // minus the condensed stiffness K_pp - K_pf K_ff^-1 K_fp (closed contacts included).
     Eigen::MatrixXd force_jacobian() const;
@@ -78,6 +79,7 @@ private:
     ReducedModel model_;
     double rtol_;
     std::unique_ptr<HermiteStepper> stepper_;
+    std::unique_ptr<StateSpaceStepper> fitted_;  // kind "fitted" (reduced_model_file.hpp) runs on this instead
     int top_uz_ = -1;
     double preload_ = 0.0;
     Eigen::VectorXd next_x_, next_v_;

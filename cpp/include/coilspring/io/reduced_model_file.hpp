@@ -13,8 +13,16 @@ namespace coilspring {
 
 constexpr unsigned kReducedModelFormatVersion = 1;
 
+// Kind "fitted" (a fitted state-space spring): the modal realisation that replaces the free
+// DOFs (StateSpaceStepper); the direct seat terms stay in the system's K_pp, C_pp, M_pp.
+struct StateSpaceRealization {
+    Eigen::VectorXcd poles;                  // K (Im > 0: a conjugate pair; Im = 0: a real state)
+    Eigen::MatrixXd input;                   // K x m: b_j
+    Eigen::MatrixXcd output;                 // m x K: c_j (R = Re sum c_j x_j + ...)
+};
+
 struct ReducedModel {
-    std::string kind;                        // "chain", "flexible", "beam"
+    std::string kind;                        // "chain", "flexible", "beam", "fitted"
     std::string description;                 // free text: where the model came from
     PartitionedSystem system;                // prescribed DOFs = the seat DOFs
     std::vector<GapContact> contacts;
@@ -22,6 +30,7 @@ struct ReducedModel {
     std::vector<std::string> point_names;    // stress points
     // 6 P x (m + n): stress components (xx, yy, zz, xy, yz, zx per point) [Pa] from [x_p; q].
     Eigen::MatrixXd stress;
+    StateSpaceRealization state_space;       // kind "fitted" only (then the system has no free DOFs)
 
     // Throws InvalidParameter naming the first inconsistent member.
     void validate();

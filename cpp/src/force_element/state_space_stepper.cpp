@@ -1,0 +1,126 @@
+// StateSpaceStepper (state_space_stepper.hpp): the fitted spring's modal states propagated
+// exactly for the cubic Hermite seat motion of each step, pole by pole.
+#include "coilspring/force_element/state_space_stepper.hpp"
+
+#include <cmath>
+#include <complex>
+#include <string>
+
+#include "coilspring/common/errors.hpp"
+
+namespace coilspring {
+namespace {
+
+using cd = std::complex<double>;
+
+// phi_1 .. phi_4 of z (phi_j(z) = sum_k z^k / (k + j)!): the series for |z| < 1 (no
+// cancellation), else the recurrence phi_(j+1) = (phi_j - 1/j!) / z from phi_0 = e^z, which
+// loses at most a factor 4! / |z|^4 ~ 24 of round-off there.
+void phi_1_to_4(cd z, cd phi[5]) {
+    if (std::abs(z) < 1.0) {
+        for (int j = 1; j <= 4; ++j) {
+            double inv_fact = 1.0;
+            for (int i = 2; i <= j; ++i) inv_fact /= i;
+            cd term = inv_fact, sum = term;
+            for (int k = 1; k < 40 && std::abs(term) > 1e-18 * std::abs(sum); ++k) {
+                term *= z / static_cast<double>(k + j);
+                sum += term;
+            }
+            phi[j] = sum;
+        }
+        return;
+    }
+    phi[0] = std::exp(z);
+    double inv_fact = 1.0;  // 1 / j!
+    for (int j = 0; j < 4; ++j) {
+        phi[j + 1] = (phi[j] - inv_fact) / z;
+        inv_fact /= (j + 1);
+    }
+}
+
+}  // namespace
+
+StateSpaceStepper::StateSpaceStepper(const ReducedModel& model_in) {
+    ReducedModel model = model_in;
+    if (model.kind != "fitted") throw InvalidParameter("kind", "the state-space stepper runs kind 'fitted' only");
+    model.validate();
+    const PartitionedSystem& S = model.system;
+    m_ = S.K_pp.rows();
+    poles_ = model.state_space.poles, input_ = model.state_space.input, output_ = model.state_space.output;
+    K_ = S.K_pp, C_ = S.C_pp, M_ = S.M_pp;
+    x_ = Eigen::VectorXcd::Zero(poles_.size());
+    for (Eigen::VectorXcd& w : w_) w.resize(poles_.size());
+    decay_.resize(poles_.size());
+    start(0.0, Eigen::VectorXd::Zero(m_), Eigen::VectorXd::Zero(m_));
+}
+
+void StateSpaceStepper::start(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v) {
+    if (x.size() != m_ || v.size() != m_) throw InvalidParameter("seat motion", "needs one entry per seat DOF");
+    const Eigen::VectorXd bx = input_ * x, bv = input_ * v;
+    for (Eigen::Index j = 0; j < poles_.size(); ++j) {
+        const cd p = poles_(j);
+        x_(j) = -bx(j) / p - bv(j) / (p * p);
+    }
+    t0_ = t - 1.0, h_ = 1.0;  // a linear motion ending at t (no acceleration)
+    x1_ = x, v1_ = v, x0_ = x - v, v0_ = v;
+}
+
+void StateSpaceStepper::set_weights(double h) {
+    cd phi[5];
+    for (Eigen::Index j = 0; j < poles_.size(); ++j) {
+        const cd z = poles_(j) * h;
+        phi_1_to_4(z, phi);
+        decay_(j) = std::exp(z);
+        // I_n = integral_0^h e^(p (h - tau)) (tau / h)^n dtau = n! h phi_(n+1)(p h)
+        const cd I0 = h * phi[1], I1 = h * phi[2], I2 = 2.0 * h * phi[3], I3 = 6.0 * h * phi[4];
+        w_[0](j) = I0 - 3.0 * I2 + 2.0 * I3;       // of u(t)      (h00 = 1 - 3 s^2 + 2 s^3)
+        w_[1](j) = h * (I1 - 2.0 * I2 + I3);       // of u'(t)     (h10 = s - 2 s^2 + s^3, times h)
+        w_[2](j) = 3.0 * I2 - 2.0 * I3;            // of u(t + h)  (h01 = 3 s^2 - 2 s^3)
+        w_[3](j) = h * (I3 - I2);                  // of u'(t + h) (h11 = s^3 - s^2, times h)
+    }
+    h_weights_ = h;
+}
+
+void StateSpaceStepper::step(double h, const Eigen::VectorXd& x1, const Eigen::VectorXd& v1) {
+    if (!(std::isfinite(h) && h > 0.0)) throw InvalidParameter("step size", "must be finite and > 0 s");
+    if (x1.size() != m_ || v1.size() != m_) throw InvalidParameter("seat motion", "needs one entry per seat DOF");
+    if (h != h_weights_) set_weights(h);
+    const Eigen::Index K = poles_.size();
+    for (Eigen::Index j = 0; j < K; ++j) {
+        double u0 = 0.0, du0 = 0.0, u1 = 0.0, du1 = 0.0;
+        for (Eigen::Index i = 0; i < m_; ++i) {
+            const double b = input_(j, i);
+            u0 += b * x1_(i), du0 += b * v1_(i), u1 += b * x1(i), du1 += b * v1(i);
+        }
+        x_(j) = decay_(j) * x_(j) + w_[0](j) * u0 + w_[1](j) * du0 + w_[2](j) * u1 + w_[3](j) * du1;
+    }
+    t0_ = time(), h_ = h;
+    x0_ = x1_, v0_ = v1_, x1_ = x1, v1_ = v1;
+}
+
+Eigen::VectorXd StateSpaceStepper::reactions() const {
+    const Eigen::VectorXd a = (6.0 * (x0_ - x1_) + h_ * (2.0 * v0_ + 4.0 * v1_)) / (h_ * h_);
+    return (output_ * x_).real() + K_ * x1_ + C_ * v1_ + M_ * a;
+}
+
+Eigen::MatrixXd StateSpaceStepper::static_stiffness() const {
+    Eigen::MatrixXd k = K_;
+    for (Eigen::Index j = 0; j < poles_.size(); ++j)
+        k -= (output_.col(j) * input_.row(j).cast<cd>() / poles_(j)).real();
+    return k;
+}
+
+StepperState StateSpaceStepper::state() const {
+    StepperState s;
+    s.modal = x_, s.t0 = t0_, s.h = h_, s.x0 = x0_, s.v0 = v0_, s.x1 = x1_, s.v1 = v1_;
+    return s;
+}
+
+void StateSpaceStepper::set_state(const StepperState& s) {
+    if (s.modal.size() != poles_.size() || !s.active.empty() || s.x0.size() != m_ || s.v0.size() != m_ ||
+        s.x1.size() != m_ || s.v1.size() != m_ || !s.modal.allFinite() || !(s.h > 0.0) || !std::isfinite(s.t0))
+        throw InvalidParameter("state", "not a state of this fitted model");
+    x_ = s.modal, t0_ = s.t0, h_ = s.h, x0_ = s.x0, v0_ = s.v0, x1_ = s.x1, v1_ = s.v1;
+}
+
+}  // namespace coilspring
