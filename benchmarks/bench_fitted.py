@@ -5,14 +5,14 @@ Prints, for one mesh level of the flexible model it is fitted to (default: "defa
     max |K_fit - K| / max(|K|, k) on and between the fitted frequencies (target <= 2 %);
   - the cost of one time step of each element doing the same job (advance the state over a
     communication step of a cubic seat motion and give the seat forces), both in C++ and in
-    the same run, CPU time of one thread, best of --repeat:
+    the same run, best of --repeat:
       (a) through the C ABI, one cs_element_do_step + cs_element_seat_forces per step, driven
-          by the same C loop (benchmarks/bench_fmu_capi.c) at 1 kHz over a 20 s sweep: the
+          by the same C loop (benchmarks/bench_fmu_capi.c) at 1 kHz over a 2 s sweep: the
           Craig-Bampton element (the flexible model's reduced-model file, its 12 seat DOFs,
-          no stress points) and the fitted element (kind "fitted");
+          no stress points) and the fitted element (kind "fitted"), CPU time of the process;
       (b) inside each model's simulate() of a 10 s sweep at 2000 Hz: the engine's exact
           integration of the Craig-Bampton model (its stats) and the fitted element's C++
-          stepping loop (its stats);
+          stepping loop (its stats), both wall time;
     target: the fitted step at least 5x cheaper (printed: met / NOT met);
   - the sweeps' agreement: windowed rms difference of F_bottom away from resonances.
 
@@ -78,7 +78,9 @@ def main():
     print(f"  max error between the fitted frequencies: K_p {ep.max():.4%}, K_t {et.max():.4%}")
 
     # (a) one step through the C ABI, the same C loop for both elements
-    capi_duration, amplitude = 20.0, 1e-3
+    # 2 s: over longer sweeps the CB element stops (at 4.0 s of a 5 s sweep, 12.19 s of a 20 s one: "more
+    # than 2^24 steps per output interval", HermiteStepper; reported in issue 16 for issue 14)
+    capi_duration, amplitude = 2.0, 1e-3
     with tempfile.TemporaryDirectory() as tmp:
         exe = compile_driver(tmp)
         full = ReducedModelFile.from_flexible(flex)  # without its stress points: the fitted element's job
@@ -106,13 +108,13 @@ def main():
         t0 = time.perf_counter()
         b = fitted.simulate(ex, sample_rate=2000.0)
         fit_call.append(time.perf_counter() - t0)
-        fit_loop.append(float(b.stats["element_cpu_seconds"]))
+        fit_loop.append(float(b.stats["element_seconds"]))  # wall, as the engine's stats
     steps = len(a.t) - 1
     us = lambda v: 1e6 * float(np.min(v)) / steps
     print(f"(b) inside simulate(), {args.duration:g} s sweep at 2000 Hz ({steps} steps), best of {len(engine)}:")
     print(f"  Craig-Bampton model: engine integration {us(engine):.3f} us/step (wall, engine stats); "
           f"whole simulate {us(engine_cpu):.3f} us/step (CPU, with stress recovery)")
-    print(f"  fitted element: C++ stepping {us(fit_loop):.3f} us/step (CPU); whole simulate {us(fit_call):.3f} us/step "
+    print(f"  fitted element: C++ stepping {us(fit_loop):.3f} us/step (wall); whole simulate {us(fit_call):.3f} us/step "
           f"(wall, with the drive's evaluation in numpy)")
     r = np.min(engine) / np.min(fit_loop)
     print(f"  ratio engine/fitted stepping: {r:.1f}x; {verdict(r)}")
