@@ -18,7 +18,15 @@ void bind_chain(py::module_& m) {
         .def_readwrite("damping_ratio", &ChainOptions::damping_ratio)
         .def_readwrite("contact", &ChainOptions::contact)
         .def_readwrite("contact_stiffness", &ChainOptions::contact_stiffness)
-        .def_readwrite("contact_tolerance", &ChainOptions::contact_tolerance);
+        .def_readwrite("contact_tolerance", &ChainOptions::contact_tolerance)
+        .def_readwrite("element_gaps", &ChainOptions::element_gaps);
+
+    py::class_<ChainPreload>(m, "ChainPreload")
+        .def_readonly("displacement", &ChainPreload::displacement)
+        .def_readonly("force", &ChainPreload::force)
+        .def_readonly("tangent_stiffness", &ChainPreload::tangent_stiffness)
+        .def_readonly("q", &ChainPreload::q)
+        .def_readonly("closed", &ChainPreload::closed);
 
     py::class_<ChainModes>(m, "ChainModes")
         .def_readonly("frequencies", &ChainModes::frequencies)
@@ -38,6 +46,11 @@ void bind_chain(py::module_& m) {
         .def_property_readonly("positions", &ChainModel::positions)
         .def_property_readonly("system", &ChainModel::system)
         .def_property_readonly("contacts", &ChainModel::contacts)
+        .def_property_readonly("gaps", &ChainModel::gaps)
+        .def("static_state", &ChainModel::static_state, py::arg("kind"), py::arg("value"))
+        .def("apply_preload", &ChainModel::apply_preload, py::arg("kind"), py::arg("value"),
+             py::return_value_policy::copy)
+        .def_property_readonly("preloaded", &ChainModel::preloaded)
         .def("static_stiffness", &ChainModel::static_stiffness)
         .def("modes", &ChainModel::modes)
         .def(

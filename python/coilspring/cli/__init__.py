@@ -38,7 +38,8 @@ def _mesh(p, default="default"):
                    help=f"mesh / discretisation level of every model (default: {default}; coarse is for quick looks)")
     p.add_argument("--preload", default=None, metavar="DEFLECTION|FORCE",
                    help="installed compression of the top seat, e.g. 50mm or 40kN: the solid and flexible models "
-                        "linearise about the geometrically nonlinear preloaded state (default: none)")
+                        "linearise about the geometrically nonlinear preloaded state, the chain about the gaps it "
+                        "closes (default: none)")
 
 
 def _quiet(p):

@@ -12,6 +12,7 @@ from coilspring import _core
 from coilspring.classical import classical_figures
 from coilspring.dynamics import harmonic_partitioned, simulate_partitioned
 from coilspring.errors import InvalidParameterError
+from coilspring.models.preload import parse_preload
 from coilspring.results import HarmonicResponse, Modes, SimulationResult
 from coilspring.spec import SpringSpec
 
@@ -54,10 +55,18 @@ class ChainModel:
         (stiffness-proportional element dampers, ratio exact in the first mode).
     damping_ratio: None = spec.damping.modal_ratio.
     contact: False, True (default Contact()) or a Contact.
+    gaps: None (every contact element has the uniform solid spacing) or the N-1 element gaps
+        in the free state [m] (e.g. smaller at the end coils): they close one after the other.
+    preload: None, "50mm", "40kN", {"displacement": m} or {"force": N}: the installed state
+        is solved with every contact element (the gaps close as they reach solid), then the
+        chain is linearised about it: closed contacts become springs k_N, open ones keep their
+        remaining gap (in dynamics only with contact), and static stiffness, modes, harmonic
+        and simulate work on increments about the installed state (docs/chain.md, "Preload").
     """
 
     def __init__(self, spec: SpringSpec, n_masses: int = 20, contact=False, rate="textbook", mass="active",
-                 seat_mass=None, damping: str = "modal", damping_ratio: Optional[float] = None):
+                 seat_mass=None, damping: str = "modal", damping_ratio: Optional[float] = None,
+                 gaps=None, preload=None):
         if not isinstance(spec, SpringSpec):
             raise InvalidParameterError(f"spec: must be a coilspring.SpringSpec, got {type(spec).__name__}")
         if isinstance(n_masses, bool) or not isinstance(n_masses, (int, np.integer)):
@@ -97,9 +106,26 @@ class ChainModel:
                     raise InvalidParameterError(f"contact.stiffness: must be > 0 N/m, got {contact.stiffness!r}")
                 o.contact_stiffness = float(contact.stiffness)
             o.contact_tolerance = float(contact.tolerance)
+        if gaps is not None:
+            g = np.asarray(gaps, dtype=float).ravel()
+            if g.size != n_masses - 1 or not np.all(np.isfinite(g)) or not np.all(g > 0):
+                raise InvalidParameterError(f"gaps: must be {n_masses - 1} finite gaps > 0 m (one per element), "
+                                            f"got {gaps!r}")
+            o.element_gaps = [float(v) for v in g]
+        parsed = parse_preload(preload)
+        if parsed is not None and parsed[0] == "displacement" and parsed[1] >= spec.free_height:
+            raise InvalidParameterError(f"preload: the deflection {parsed[1]:g} m must be below the free height "
+                                        f"{spec.free_height:g} m")
         self.contact = contact if o.contact else None
         self.damping = damping
         self._core = _core.ChainModel(spec.to_core(), o)
+        #: The installed state (None without preload): displacement [m], force [N], tangent
+        #: stiffness [N/m] and the closed contact elements (0 = next to the bottom seat).
+        self.preload = None
+        if parsed is not None:
+            p = self._core.apply_preload(*parsed)
+            self.preload = {"displacement": float(p.displacement), "force": float(p.force),
+                            "tangent_stiffness": float(p.tangent_stiffness), "closed": list(p.closed)}
 
     # --- model figures
     n_masses = property(lambda self: self._core.n_masses)
@@ -113,6 +139,17 @@ class ChainModel:
     positions = property(lambda self: np.array(self._core.positions), doc="mass positions, free state [m]")
     system = property(lambda self: self._core.system, doc="the engine's PartitionedSystem (prescribed: bottom, top)")
     contacts = property(lambda self: list(self._core.contacts))
+    gaps = property(lambda self: np.array(self._core.gaps), doc="gap of each contact element, free state [m]")
+
+    def static_state(self, preload) -> dict:
+        """The static state of the unloaded chain under ``preload`` (parse_preload forms), every
+        contact element included: displacement, force, tangent_stiffness, closed, q."""
+        parsed = parse_preload(preload)
+        if parsed is None:
+            raise InvalidParameterError("preload: give a deflection or force such as '50mm' or '40kN'")
+        p = self._core.static_state(*parsed)
+        return {"displacement": float(p.displacement), "force": float(p.force),
+                "tangent_stiffness": float(p.tangent_stiffness), "closed": list(p.closed), "q": np.array(p.q)}
 
     # --- common verbs
     def static_stiffness(self) -> float:

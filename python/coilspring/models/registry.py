@@ -163,8 +163,11 @@ class BuiltModel:
 
 
 #: Models that represent a preload (the solid model's nonlinear statics; the flexible model
-#: reduces the preloaded solid model). The others are built unloaded.
-PRELOAD_MODELS = ("solid", "flexible")
+#: reduces the preloaded solid model; the chain's gaps closing). The others are built unloaded
+#: (the beam's geometric stiffness is in its C++ core but not verified yet: docs/beam.md).
+PRELOAD_MODELS = ("solid", "flexible", "chain")
+#: Models whose constructor takes ``preload`` (the flexible model inherits it from the solid).
+_PRELOAD_BUILT = ("solid", "chain")
 
 
 def build(name: str, spec, level: str = "default", progress: Optional[Callable] = None,
@@ -178,7 +181,7 @@ def build(name: str, spec, level: str = "default", progress: Optional[Callable] 
         build(BUILT_FROM[name], spec, level, progress, cache, preload)
     entry = MODELS[name]
     settings = dict(entry.settings[check_mesh_level(level)])
-    if preload is not None and name == "solid":
+    if preload is not None and name in _PRELOAD_BUILT:
         settings["preload"] = preload
     built = BuiltModel(name, entry.build(spec, settings, progress, cache), settings)
     cache[name] = built

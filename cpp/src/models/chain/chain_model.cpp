@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "coilspring/spring/classical.hpp"
@@ -74,8 +75,45 @@ ChainModel::ChainModel(const SpringSpec& spec, const ChainOptions& o) {
     partition(M, s.M_ff, s.M_fp, s.M_pp);
     const Eigen::Index n = N - 2;
 
-    if (o.damping_model == ChainOptions::DampingModel::element) {
-        // Stiffness-proportional dampers with the ratio exact in the first constrained mode.
+    modal_damping_ = o.damping_model == ChainOptions::DampingModel::modal;
+    build_damping();
+
+    // Element i (masses i, i+1): g = gap0 + u_{i+1} - u_i, u_0 = x_bottom, u_{N-1} = x_top.
+    if (!o.element_gaps.empty() && static_cast<Eigen::Index>(o.element_gaps.size()) != N - 1)
+        throw InvalidParameter("element_gaps", "must have one gap per element (" + std::to_string(N - 1) + "), got " +
+                                                   std::to_string(o.element_gaps.size()));
+    gaps_.resize(N - 1);
+    for (Eigen::Index i = 0; i + 1 < N; ++i) {
+        const double g0 = o.element_gaps.empty() ? solid_gap_ : o.element_gaps[i] - o.contact_tolerance;
+        if (!std::isfinite(g0) || !(g0 > 0.0))
+            throw InvalidParameter("element_gaps", "each gap less the contact tolerance must be finite and > 0 m");
+        gaps_(i) = g0;
+        GapContact g;
+        g.gap0 = g0;
+        g.a_free = Eigen::VectorXd::Zero(n);
+        g.a_prescribed = Eigen::VectorXd::Zero(2);
+        const auto add = [&](Eigen::Index node, double sign) {
+            if (node == 0) g.a_prescribed(bottom) += sign;
+            else if (node == N - 1) g.a_prescribed(top) += sign;
+            else g.a_free(node - 1) += sign;
+        };
+        add(i + 1, 1.0);
+        add(i, -1.0);
+        g.stiffness = k_contact_;
+        gap_elements_.push_back(g);
+    }
+    contact_ = o.contact;
+    if (contact_) contacts_ = gap_elements_;
+    unloaded_ = system_;
+    free_height_ = spec.free_height;
+}
+
+void ChainModel::build_damping() {
+    PartitionedSystem& s = system_;
+    const Eigen::Index N = n_;
+    if (!modal_damping_) {
+        // Stiffness-proportional dampers with the ratio exact in the first constrained mode
+        // (of the unloaded chain; contacts carry no damping).
         const double w1 = 2.0 * std::sqrt(k_element_ / m_node_) * std::sin(kPi / (2.0 * (N - 1)));
         c_element_ = 2.0 * ratio_ / w1 * k_element_;
         partition(element_matrix(N, c_element_), s.C_ff, s.C_fp, s.C_pp);
@@ -92,25 +130,82 @@ ChainModel::ChainModel(const SpringSpec& spec, const ChainOptions& o) {
         s.C_pp = psi.transpose() * s.C_ff * psi;
         // Exact zeros outside the chain's band are not needed here: C_ff is dense.
     }
+}
 
-    if (o.contact) {
-        // Element i (masses i, i+1): g = gap0 + u_{i+1} - u_i, u_0 = x_bottom, u_{N-1} = x_top.
-        for (Eigen::Index i = 0; i + 1 < N; ++i) {
-            GapContact g;
-            g.gap0 = solid_gap_;
-            g.a_free = Eigen::VectorXd::Zero(n);
-            g.a_prescribed = Eigen::VectorXd::Zero(2);
-            const auto add = [&](Eigen::Index node, double sign) {
-                if (node == 0) g.a_prescribed(bottom) += sign;
-                else if (node == N - 1) g.a_prescribed(top) += sign;
-                else g.a_free(node - 1) += sign;
-            };
-            add(i + 1, 1.0);
-            add(i, -1.0);
-            g.stiffness = k_contact_;
-            contacts_.push_back(g);
+double ChainModel::seat_force(const Eigen::VectorXd& q, const Eigen::VectorXd& x_p,
+                              const std::vector<char>& closed) const {
+    // Compressive force = -R_top, R_p = K_pf q + K_pp x_p - f_c,p (docs/chain.md, engine).
+    double r = unloaded_.K_fp.col(top).dot(q) + unloaded_.K_pp.row(top).dot(x_p);
+    for (std::size_t c = 0; c < gap_elements_.size(); ++c)
+        if (closed[c]) {
+            const GapContact& g = gap_elements_[c];
+            const double gap = g.gap0 + g.a_free.dot(q) + g.a_prescribed.dot(x_p);
+            r -= g.stiffness * (-gap) * g.a_prescribed(top);
+        }
+    return -r;
+}
+
+ChainPreload ChainModel::static_state(const std::string& kind, double value) const {
+    if (kind != "displacement" && kind != "force")
+        throw InvalidParameter("preload", "the kind must be 'displacement' or 'force', got '" + kind + "'");
+    if (!std::isfinite(value) || value <= 0.0) throw InvalidParameter("preload", "must be a compression > 0");
+    if (kind == "displacement" && value >= free_height_)
+        throw InvalidParameter("preload", "the deflection must be below the free height");
+    const auto solve = [&](double d) {
+        ChainPreload p;
+        p.displacement = d;
+        const Eigen::VectorXd x_p = (Eigen::VectorXd(2) << 0.0, -d).finished();
+        p.q = static_equilibrium(unloaded_, x_p, gap_elements_);
+        std::vector<char> closed(gap_elements_.size(), 0);
+        PartitionedSystem lin = unloaded_;  // the tangent: closed contacts as springs
+        for (std::size_t c = 0; c < gap_elements_.size(); ++c) {
+            const GapContact& g = gap_elements_[c];
+            if (g.gap0 + g.a_free.dot(p.q) + g.a_prescribed.dot(x_p) < 0.0) {
+                closed[c] = 1;
+                p.closed.push_back(static_cast<int>(c));
+                lin.K_ff.noalias() += g.stiffness * g.a_free * g.a_free.transpose();
+                lin.K_fp.noalias() += g.stiffness * g.a_free * g.a_prescribed.transpose();
+                lin.K_pp.noalias() += g.stiffness * g.a_prescribed * g.a_prescribed.transpose();
+            }
+        }
+        p.force = seat_force(p.q, x_p, closed);
+        p.tangent_stiffness = condensed_dynamic_stiffness(lin, 0.0, 0.0)(top, top).real();
+        return p;
+    };
+    if (kind == "displacement") return solve(value);
+    // Force: Newton on the piecewise-linear, convex (stiffening) force-deflection curve from
+    // d = F / k (at or beyond the root): monotone, exact once the active set is the final one.
+    double d = value / condensed_dynamic_stiffness(unloaded_, 0.0, 0.0)(top, top).real();
+    for (int it = 0; it < 4 * n_ + 10; ++it) {
+        ChainPreload p = solve(d);
+        const double step = (value - p.force) / p.tangent_stiffness;
+        if (std::abs(step) <= 1e-13 * d) return p;
+        d += step;
+    }
+    throw SolverError("chain preload: the force target did not converge");
+}
+
+const ChainPreload& ChainModel::apply_preload(const std::string& kind, double value) {
+    if (preloaded_) throw InvalidParameter("preload", "is applied once per model");
+    preload_ = static_state(kind, value);
+    const Eigen::VectorXd x_p = (Eigen::VectorXd(2) << 0.0, -preload_.displacement).finished();
+    std::vector<GapContact> open;
+    for (std::size_t c = 0; c < gap_elements_.size(); ++c) {
+        GapContact g = gap_elements_[c];
+        const double gap = g.gap0 + g.a_free.dot(preload_.q) + g.a_prescribed.dot(x_p);
+        if (std::binary_search(preload_.closed.begin(), preload_.closed.end(), static_cast<int>(c))) {
+            system_.K_ff.noalias() += g.stiffness * g.a_free * g.a_free.transpose();
+            system_.K_fp.noalias() += g.stiffness * g.a_free * g.a_prescribed.transpose();
+            system_.K_pp.noalias() += g.stiffness * g.a_prescribed * g.a_prescribed.transpose();
+        } else {
+            g.gap0 = gap;  // the remaining gap, in increments about the installed state
+            open.push_back(g);
         }
     }
+    contacts_ = contact_ ? open : std::vector<GapContact>{};
+    build_damping();
+    preloaded_ = true;
+    return preload_;
 }
 
 double ChainModel::element_damping() const { return c_element_; }

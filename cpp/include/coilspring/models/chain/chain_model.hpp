@@ -7,6 +7,7 @@
 // seat) = (mass 0, mass N-1). docs/chain.md gives the choices (rate, mass, damping, contact).
 #include <Eigen/Core>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "coilspring/dynamics/dynamics.hpp"
@@ -27,6 +28,19 @@ struct ChainOptions {
     bool contact = false;           // coil-contact elements between neighbouring masses
     double contact_stiffness = 0.0; // k_N [N/m]; 0 = 100 k_i
     double contact_tolerance = 0.0; // z_tol [m]: contact starts z_tol before the solid spacing
+    // Gap of each of the N-1 contact elements in the free state [m] (before z_tol); empty = the
+    // uniform solid spacing travel_to_solid / (N-1). Unequal gaps close one after the other.
+    std::vector<double> element_gaps;
+};
+
+// A static state under the installed compression (top seat moved by -displacement, bottom
+// fixed), with the contact elements' gaps closing (docs/chain.md, "Preload").
+struct ChainPreload {
+    double displacement = 0.0;      // compression of the top seat [m]
+    double force = 0.0;             // compressive seat force [N]
+    double tangent_stiffness = 0.0; // d force / d displacement at the state [N/m]
+    Eigen::VectorXd q;              // free-mass displacements [m]
+    std::vector<int> closed;        // contact elements closed at the state (ascending)
 };
 
 struct ChainModes {
@@ -47,7 +61,8 @@ public:
     double element_stiffness() const { return k_element_; }  // k_i = (N-1) K_s
     double node_mass() const { return m_node_; }             // m_i = M_s / N
     double element_damping() const;                          // c_i (element model), else 0
-    double solid_gap() const { return solid_gap_; }          // gap0 of each contact element [m]
+    double solid_gap() const { return solid_gap_; }          // uniform solid gap per element [m]
+    const Eigen::VectorXd& gaps() const { return gaps_; }    // gap0 of each contact element [m]
     double contact_stiffness() const { return k_contact_; }
     const Eigen::VectorXd& positions() const { return z_; }  // mass positions on the axis, free state [m]
 
@@ -55,6 +70,16 @@ public:
     const std::vector<GapContact>& contacts() const { return contacts_; }
 
     double static_stiffness() const;
+
+    // Static state under a compression (kind "displacement", m) or a compressive force
+    // ("force", N) with every contact element (whether or not `contact` is on for dynamics).
+    ChainPreload static_state(const std::string& kind, double value) const;
+    // Installs that state: closed contacts become springs k_N in K (all blocks), the open ones
+    // keep their remaining gap (only with `contact`), the modal damping is rebuilt on the new
+    // constrained modes. Every verb then works on increments about the installed state. Once.
+    const ChainPreload& apply_preload(const std::string& kind, double value);
+    bool preloaded() const { return preloaded_; }
+    const ChainPreload& preload() const { return preload_; }
     ChainModes modes() const;
     // loss_factor: hysteretic K(1 + i eta); use_viscous adds the time-domain dampers.
     HarmonicStiffness harmonic(const Eigen::VectorXd& frequencies_hz, double loss_factor, bool use_viscous,
@@ -68,6 +93,14 @@ private:
     Eigen::VectorXd z_;
     PartitionedSystem system_;
     std::vector<GapContact> contacts_;
+    PartitionedSystem unloaded_;            // the system before apply_preload (statics)
+    std::vector<GapContact> gap_elements_;  // every contact element (statics under preload)
+    Eigen::VectorXd gaps_;
+    bool contact_ = false, modal_damping_ = true, preloaded_ = false;
+    ChainPreload preload_;
+    void build_damping();
+    double free_height_ = 0.0;
+    double seat_force(const Eigen::VectorXd& q, const Eigen::VectorXd& x_p, const std::vector<char>& closed) const;
 };
 
 }  // namespace coilspring
