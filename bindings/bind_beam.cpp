@@ -20,6 +20,7 @@ py::tuple csc(const SparseMatrix& a) {
 
 // Timoshenko beam finite elements of the helix; the Python face is coilspring.beam.
 void bind_beam(py::module_& m) {
+
     py::class_<BeamModes>(m, "BeamModes")
         .def_readonly("frequencies_hz", &BeamModes::frequencies_hz)
         .def_readonly("vectors", &BeamModes::vectors)
@@ -42,6 +43,14 @@ void bind_beam(py::module_& m) {
         .def_readonly("gap0", &BeamContact::gap0)
         .def_readonly("direction", &BeamContact::direction)
         .def_readonly("gradient", &BeamContact::gradient);
+
+    py::class_<BeamPreload>(m, "BeamPreload")
+        .def_readonly("displacement", &BeamPreload::displacement)
+        .def_readonly("force", &BeamPreload::force)
+        .def_readonly("steps", &BeamPreload::steps)
+        .def_readonly("path_displacement", &BeamPreload::path_displacement)
+        .def_readonly("path_force", &BeamPreload::path_force)
+        .def_readonly("state", &BeamPreload::state);
 
     py::class_<BeamModel>(m, "BeamModel")
         .def(py::init<const SpringSpec&, int>(), py::arg("spec"), py::arg("elements_per_coil") = 40)
@@ -75,5 +84,18 @@ void bind_beam(py::module_& m) {
             }
             return py::make_tuple(point, transfer);
         }, py::arg("frequencies"), py::arg("eta") = -1.0, py::arg("progress") = py::none())
-        .def("contacts", &BeamModel::contacts);
+        .def("contacts", &BeamModel::contacts)
+        .def("apply_preload", [](BeamModel& b, const std::string& kind, double value, int steps, const py::object& progress) {
+            auto cb = wrap_progress(progress);
+            py::gil_scoped_release release;
+            return b.apply_preload(kind, value, steps, cb);
+        }, py::arg("kind"), py::arg("value"), py::arg("steps") = 16, py::arg("progress") = py::none(),
+           py::return_value_policy::copy)
+        .def_property_readonly("preloaded", &BeamModel::preloaded)
+        .def_property_readonly("current_positions", &BeamModel::current_positions)
+        .def("resultants", [](const BeamModel& b) {
+            std::vector<Eigen::MatrixXd> out;
+            for (const auto& r : b.resultants()) out.push_back(r);
+            return out;
+        });
 }

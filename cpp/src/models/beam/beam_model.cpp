@@ -1,6 +1,7 @@
 #include "coilspring/models/beam/beam_model.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
@@ -89,6 +90,81 @@ Matrix12 timoshenko_element_mass(const RodSection& s, double L) {
     return e;
 }
 
+namespace {
+constexpr double kGaussX[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
+constexpr double kGaussW[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269};
+
+// z = [U', Theta, Theta'] (local components) at xi of the element from its 12 local DOFs:
+// axial and torsion linear, bending the interdependent Timoshenko shapes (x-z plane with
+// ry = -dw/dx, as in add_bending).
+Eigen::Matrix<double, 9, 12> strain_operator(double xi, double L, double phi) {
+    const double c = 1.0 / (1.0 + phi);
+    Eigen::Vector4d n, g, dn, dg;  // d/dx of deflection and rotation shapes
+    bending_shapes(xi, L, phi, n, g);
+    dn << c * (-6 * xi + 6 * xi * xi - phi) / L, c * (1 - 4 * xi + 3 * xi * xi + 0.5 * phi * (1 - 2 * xi)),
+        c * (6 * xi - 6 * xi * xi + phi) / L, c * (-2 * xi + 3 * xi * xi + 0.5 * phi * (2 * xi - 1));
+    dg << c * 6 * (2 * xi - 1) / (L * L), c * (-4 + 6 * xi - phi) / L, -c * 6 * (2 * xi - 1) / (L * L),
+        c * (-2 + 6 * xi + phi) / L;
+    Eigen::Matrix<double, 9, 12> b = Eigen::Matrix<double, 9, 12>::Zero();
+    b(0, 0) = -1.0 / L, b(0, 6) = 1.0 / L;             // u'
+    b(3, 3) = 1.0 - xi, b(3, 9) = xi;                  // theta_x
+    b(6, 3) = -1.0 / L, b(6, 9) = 1.0 / L;             // theta_x'
+    const int xy[4] = {1, 5, 7, 11}, xz[4] = {2, 4, 8, 10};
+    const double flip[4] = {1, -1, 1, -1};
+    for (int i = 0; i < 4; ++i) {
+        b(1, xy[i]) = dn(i);                 // v'
+        b(5, xy[i]) = g(i);                  // theta_z
+        b(8, xy[i]) = dg(i);                 // theta_z'
+        b(2, xz[i]) = flip[i] * dn(i);       // w'
+        b(4, xz[i]) = -flip[i] * g(i);       // theta_y = -(dw/dx-positive rotation)
+        b(7, xz[i]) = -flip[i] * dg(i);      // theta_y'
+    }
+    return b;
+}
+}  // namespace
+
+BeamResultants timoshenko_resultants(const RodSection& s, double L, const Eigen::Matrix<double, 12, 1>& q) {
+    require_positive("element length", L);
+    const double phi = 12.0 * s.EI() / (s.GAs() * L * L);
+    BeamResultants r;
+    for (int k = 0; k < 4; ++k) {
+        const Eigen::Matrix<double, 9, 1> z = strain_operator(kGaussX[k], L, phi) * q;
+        r(k, 0) = s.EA() * z(0);                 // N
+        r(k, 1) = s.GAs() * (z(1) - z(5));       // Vy = kGA (v' - theta_z)
+        r(k, 2) = s.GAs() * (z(2) + z(4));       // Vz = kGA (w' + theta_y)
+        r(k, 3) = s.GJ() * z(6);                 // T
+        r(k, 4) = -s.EI() * z(8);                // Sy = int sigma y dA
+        r(k, 5) = s.EI() * z(7);                 // Sz = int sigma z dA
+    }
+    return r;
+}
+
+Matrix12 timoshenko_geometric_stiffness(const RodSection& s, double L, const BeamResultants& r) {
+    // u = U + Theta x r over the section r = (0, y, z): u_,x = U' + Theta' x r, u_,y = Theta x e2,
+    // u_,z = Theta x e3. Integrated over the circle (int sigma y^2 = int sigma z^2 = N I/A,
+    // int tau_xy z = -T/2, int tau_xz y = T/2, odd moments zero), sigma_ij u_k,i u_k,j = z^T H z.
+    require_positive("element length", L);
+    const double phi = 12.0 * s.EI() / (s.GAs() * L * L), r2 = s.inertia / s.area;
+    const Eigen::Vector3d e1 = Eigen::Vector3d::UnitX(), e2 = Eigen::Vector3d::UnitY(), e3 = Eigen::Vector3d::UnitZ();
+    Matrix12 kg = Matrix12::Zero();
+    for (int k = 0; k < 4; ++k) {
+        const double N = r(k, 0), Vy = r(k, 1), Vz = r(k, 2), T = r(k, 3);
+        const Eigen::Vector3d sm(0.0, r(k, 4), r(k, 5));
+        Eigen::Matrix<double, 9, 9> h = Eigen::Matrix<double, 9, 9>::Zero();
+        h.block<3, 3>(0, 0) = N * Eigen::Matrix3d::Identity();
+        h.block<3, 3>(6, 6) = N * r2 * Eigen::Vector3d(2.0, 1.0, 1.0).asDiagonal();
+        const Eigen::Matrix3d u_dth = -cross_matrix(sm);                             // U' . (Theta' x s)
+        const Eigen::Matrix3d u_th = -Vy * cross_matrix(e2) - Vz * cross_matrix(e3);  // shear: U' . (Theta x e)
+        const Eigen::Matrix3d dth_th = -0.5 * T * cross_matrix(e1);                  // torque: -T Theta' . (e1 x Theta)
+        h.block<3, 3>(0, 6) = u_dth, h.block<3, 3>(6, 0) = u_dth.transpose();
+        h.block<3, 3>(0, 3) = u_th, h.block<3, 3>(3, 0) = u_th.transpose();
+        h.block<3, 3>(6, 3) = dth_th, h.block<3, 3>(3, 6) = dth_th.transpose();
+        const Eigen::Matrix<double, 9, 12> b = strain_operator(kGaussX[k], L, phi);
+        kg += kGaussW[k] * L * b.transpose() * h * b;
+    }
+    return 0.5 * (kg + kg.transpose());
+}
+
 BeamModel::BeamModel(const SpringSpec& spec, int elements_per_coil)
     : spec_(spec), centerline_(spec), section_(RodSection::of(spec)), elements_per_coil_(elements_per_coil) {
     if (elements_per_coil < 4 || elements_per_coil > 2000)
@@ -144,21 +220,32 @@ BeamModel::BeamModel(const SpringSpec& spec, int elements_per_coil)
     tie_.resize(6 * nn, nr);
     tie_.setFromTriplets(tt.begin(), tt.end());
 
-    // Element assembly (global axes).
-    Triplets kt, mt;
+    // Element frames (rows: chord, principal normal made orthogonal to it, their cross product).
     for (int e = 0; e + 1 < nn; ++e) {
-        const Eigen::Vector3d xa = positions_.row(e).transpose(), xb = positions_.row(e + 1).transpose();
-        const double L = (xb - xa).norm();
-        const Eigen::Vector3d e1 = (xb - xa) / L;
-        Eigen::Vector3d n = centerline_.frame(0.5 * (th[e] + th[e + 1])).normal;
+        const Eigen::Vector3d e1 = (positions_.row(e + 1) - positions_.row(e)).transpose().normalized();
+        const Eigen::Vector3d n = centerline_.frame(0.5 * (th[e] + th[e + 1])).normal;
         const Eigen::Vector3d e2 = (n - n.dot(e1) * e1).normalized();
-        Eigen::Matrix3d lam;  // rows: local axes in global components
+        Eigen::Matrix3d lam;
         lam.row(0) = e1.transpose();
         lam.row(1) = e2.transpose();
         lam.row(2) = e1.cross(e2).transpose();
+        frames_.push_back(lam);
+    }
+    current_ = positions_;
+    stress_.assign(nn - 1, BeamResultants::Zero());
+    assemble();
+}
+
+void BeamModel::assemble() {
+    const int nn = node_count();
+    Triplets kt, mt;
+    for (int e = 0; e + 1 < nn; ++e) {
+        const double L = (current_.row(e + 1) - current_.row(e)).norm();
         Matrix12 r = Matrix12::Zero();
-        for (int b = 0; b < 4; ++b) r.block<3, 3>(3 * b, 3 * b) = lam;
-        const Matrix12 ke = r.transpose() * timoshenko_element_stiffness(section_, L) * r;
+        for (int b = 0; b < 4; ++b) r.block<3, 3>(3 * b, 3 * b) = frames_[e];
+        Matrix12 kl = timoshenko_element_stiffness(section_, L);
+        if (preloaded_) kl += timoshenko_geometric_stiffness(section_, L, stress_[e]);
+        const Matrix12 ke = r.transpose() * kl * r;
         const Matrix12 me = r.transpose() * timoshenko_element_mass(section_, L) * r;
         for (int a = 0; a < 12; ++a)
             for (int b = 0; b < 12; ++b) {
@@ -175,6 +262,71 @@ BeamModel::BeamModel(const SpringSpec& spec, int elements_per_coil)
     m_ = SparseMatrix(tie_.transpose() * m_full_ * tie_);
     k_.prune(0.0);
     m_.prune(0.0);
+}
+
+const BeamPreload& BeamModel::apply_preload(const std::string& kind, double value, int steps,
+                                            const ProgressCallback& progress) {
+    if (preloaded_) throw InvalidParameter("preload", "is applied once per model");
+    if (kind != "displacement" && kind != "force")
+        throw InvalidParameter("preload", "the kind must be 'displacement' or 'force', got '" + kind + "'");
+    if (!std::isfinite(value) || value <= 0.0) throw InvalidParameter("preload", "must be a compression > 0");
+    if (kind == "displacement" && value >= spec_.free_height)
+        throw InvalidParameter("preload", "the deflection must be below the free height");
+    if (steps < 1 || steps > 1000) throw InvalidParameter("preload_steps", "must be an integer in [1, 1000]");
+    const int nn = node_count(), nf = free_dof_count(), top = master_dof(8);
+    preloaded_ = true;  // from here on assemble() adds K_G of the accumulated resultants
+    BeamPreload p;
+    p.steps = steps;
+    p.path_displacement.resize(steps);
+    p.path_force.resize(steps);
+    p.state = Eigen::VectorXd::Zero(reduced_dof_count());
+    for (int s = 0; s < steps; ++s) {
+        report_progress(progress, double(s) / steps, "beam preload");
+        // Tangent at the current state, top seat axial DOF driven, the other masters held.
+        const SparseMatrix kff = k_.topLeftCorner(nf, nf);
+        const Eigen::VectorXd kfz = Eigen::MatrixXd(k_.block(0, top, nf, 1));
+        const CholmodSolver solver(kff, CholmodSolver::Kind::ldlt);
+        if (solver.negative_pivots() > 0)
+            throw SolverError("beam preload: the tangent stiffness lost stability at step " + std::to_string(s + 1) +
+                              " (buckling before the requested preload)");
+        const Eigen::VectorXd psi = solver.solve(kfz);      // free response to a unit top uz: -psi
+        const double kt = k_.coeff(top, top) - kfz.dot(psi);  // tangent axial stiffness
+        if (!(kt > 0.0)) throw SolverError("beam preload: the tangent axial stiffness is not positive");
+        const double dd = kind == "displacement" ? value / steps : value / steps / kt;
+        Eigen::VectorXd du = Eigen::VectorXd::Zero(reduced_dof_count());
+        du.head(nf) = psi * dd;  // top uz = -dd (compression)
+        du(top) = -dd;
+        p.state += du;
+        p.displacement += dd;
+        p.force += kt * dd;
+        p.path_displacement(s) = p.displacement;
+        p.path_force(s) = p.force;
+        // Accumulate resultants in the co-rotating element axes, then move nodes and frames.
+        const Eigen::VectorXd duf = tie_ * du;
+        for (int e = 0; e + 1 < nn; ++e) {
+            Eigen::Matrix<double, 12, 1> q;
+            for (int b = 0; b < 4; ++b) q.segment<3>(3 * b) = frames_[e] * duf.segment<3>(6 * e + 3 * b);
+            const double L = (current_.row(e + 1) - current_.row(e)).norm();
+            stress_[e] += timoshenko_resultants(section_, L, q);
+        }
+        for (int i = 0; i < nn; ++i) current_.row(i) += duf.segment<3>(6 * i).transpose();
+        for (int e = 0; e + 1 < nn; ++e) {
+            const Eigen::Vector3d w = 0.5 * (duf.segment<3>(6 * e + 3) + duf.segment<3>(6 * e + 9));
+            const double a = w.norm();
+            const Eigen::Matrix3d rot =
+                a > 0.0 ? Eigen::Matrix3d(Eigen::AngleAxisd(a, w / a)) : Eigen::Matrix3d::Identity();
+            const Eigen::Vector3d e1 = (current_.row(e + 1) - current_.row(e)).transpose().normalized();
+            const Eigen::Vector3d n = rot * frames_[e].row(1).transpose();
+            const Eigen::Vector3d e2 = (n - n.dot(e1) * e1).normalized();
+            frames_[e].row(0) = e1.transpose();
+            frames_[e].row(1) = e2.transpose();
+            frames_[e].row(2) = e1.cross(e2).transpose();
+        }
+        assemble();
+    }
+    report_progress(progress, 1.0, "beam preload");
+    preload_ = p;
+    return preload_;
 }
 
 Eigen::VectorXd BeamModel::node_masses() const {
@@ -292,7 +444,7 @@ std::vector<BeamContact> BeamModel::contacts() const {
         BeamContact c;
         c.node_a = a;
         c.node_b = b;
-        const Eigen::Vector3d dx = (positions_.row(b) - positions_.row(a)).transpose();
+        const Eigen::Vector3d dx = (current_.row(b) - current_.row(a)).transpose();
         c.gap0 = dx.norm() - spec_.wire_diameter;
         c.direction = dx.normalized();
         Eigen::VectorXd grad_full = Eigen::VectorXd::Zero(6 * nn);

@@ -11,6 +11,7 @@
 // Reduced DOFs (u_full = T u_r): the free nodes' 6 DOFs in wire order, then the 12 master DOFs.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <string>
 #include <vector>
 
 #include "coilspring/spring/centerline.hpp"
@@ -28,6 +29,15 @@ using Matrix12 = Eigen::Matrix<double, 12, 12>;
 Matrix12 timoshenko_element_stiffness(const RodSection& section, double length);
 Matrix12 timoshenko_element_mass(const RodSection& section, double length);
 
+// Initial stress resultants of an element at its 4 Gauss points (local axes), columns
+// N, Vy, Vz, T, Sy = int sigma y dA (= -Mz), Sz = int sigma z dA (= My); rows: Gauss points.
+using BeamResultants = Eigen::Matrix<double, 4, 6>;
+// The resultants of local element displacements q (the element's own interpolation).
+BeamResultants timoshenko_resultants(const RodSection& section, double length, const Eigen::Matrix<double, 12, 1>& q);
+// Geometric (initial-stress) stiffness: q^T K_G q = int sigma_ij u_k,i u_k,j dV for the beam's
+// displacement field u = U + Theta x r (docs/beam.md, "Preload"), 4-point Gauss (exact).
+Matrix12 timoshenko_geometric_stiffness(const RodSection& section, double length, const BeamResultants& resultants);
+
 struct BeamModes {
     Eigen::VectorXd frequencies_hz;
     Eigen::MatrixXd vectors;             // reduced free DOFs x modes, M-orthonormal
@@ -42,6 +52,15 @@ struct BeamContact {
     double gap0 = 0.0;               // |x_b - x_a| - d in the free state [m]
     Eigen::Vector3d direction;       // unit vector from a to b
     Eigen::VectorXd gradient;        // dg/du_r over the reduced DOFs
+};
+
+// The installed state (apply_preload): top seat compressed axially, other master DOFs held.
+struct BeamPreload {
+    double displacement = 0.0;        // compression of the top seat [m]
+    double force = 0.0;               // compressive seat force [N]
+    int steps = 0;
+    Eigen::VectorXd path_displacement, path_force;  // after each load step
+    Eigen::VectorXd state;            // reduced displacement of the installed state [m, rad]
 };
 
 class BeamModel {
@@ -87,8 +106,20 @@ public:
     void harmonic(const Eigen::VectorXd& frequencies_hz, Eigen::VectorXcd& point, Eigen::VectorXcd& transfer,
                   double eta = -1.0, const ProgressCallback& progress = {}) const;
 
-    // Contact pairs one coil apart (at least one node free), with the gap from the geometry.
+    // Contact pairs one coil apart (at least one node free), with the gap from the geometry
+    // (of the installed state when preloaded: the remaining gap).
     std::vector<BeamContact> contacts() const;
+
+    // Preload (docs/beam.md, "Preload"): kind "displacement" (m) or "force" (N, compressive);
+    // `steps` incremental updated-Lagrangian load steps (tangent K + K_G, geometry and element
+    // frames updated, resultants accumulated). Afterwards stiffness(), mass() and every verb
+    // are the tangent at the installed state. Once per model.
+    const BeamPreload& apply_preload(const std::string& kind, double value, int steps = 16,
+                                     const ProgressCallback& progress = {});
+    bool preloaded() const { return preloaded_; }
+    const BeamPreload& preload() const { return preload_; }
+    const Eigen::MatrixXd& current_positions() const { return current_; }  // installed centreline
+    const std::vector<BeamResultants>& resultants() const { return stress_; }
 
 private:
     SpringSpec spec_;
@@ -101,6 +132,13 @@ private:
     Eigen::Vector3d master_[2];
     std::vector<int> node_reduced_;  // first reduced DOF of a free node, -1 if tied
     SparseMatrix k_full_, m_full_, tie_, k_, m_;
+    // Element state: local axes (rows), current node positions, initial stress resultants.
+    std::vector<Eigen::Matrix3d> frames_;
+    Eigen::MatrixXd current_;
+    std::vector<BeamResultants> stress_;
+    bool preloaded_ = false;
+    BeamPreload preload_;
+    void assemble();  // k_full_, m_full_, k_, m_ from frames_, current_, stress_
 };
 
 }  // namespace coilspring
