@@ -22,11 +22,22 @@ def test_modes_match_the_exact_model_and_are_labelled(paper_beam, paper_wave):
     # 40 elements per coil: second-order chord error of about 0.5 % (docs/validation.md)
     np.testing.assert_allclose(m.frequencies, exact, rtol=1e-2)
     assert m.labels[0] == "expansion" and {"twist", "bending"} <= set(m.labels[:4])
-    # Labels agree wherever they are clear; a mode flagged mixed (largest share < 0.6: mode 8,
-    # twist 0.49 against bending 0.50) is a near tie that may fall either way (docs/modes.md).
+    # Shares: the beam converges to the exact wave model (the same rod theory): halving h
+    # shrinks the largest share difference (0.0075 at 40, 0.0038 at 80 elements per coil; not
+    # by the frequencies' factor 4, as both models' shares come from shapes sampled at their
+    # own points). A label can then differ only where the two largest shares are closer than
+    # twice that difference: mode 8 of the paper spring is such a tie (beam bending 0.499 /
+    # twist 0.492, wave twist 0.497 / bending 0.493); every other label, mixed or not, agrees.
     w = paper_wave.modes(8)
+    fine = cs.BeamModel(cs.presets.paper(), elements_per_coil=80).modes(8)
+    err40 = np.abs(m.energy_fractions - w.energy_fractions).max()
+    err80 = np.abs(fine.energy_fractions - w.energy_fractions).max()
+    assert err80 < err40
+    top2 = np.sort(w.energy_fractions, axis=1)[:, -2:]
+    clear = [i for i in range(8) if top2[i, 1] - top2[i, 0] > 2 * err40]
+    assert len(clear) >= 7
+    assert [m.labels[i] for i in clear] == [w.labels[i] for i in clear]
     assert m.mixed == w.mixed
-    assert [l for l, x in zip(m.labels, m.mixed) if not x] == [l for l, x in zip(w.labels, w.mixed) if not x]
     # mass-orthonormal shapes over the free DOFs
     M = paper_beam.mass_matrix()[: m.shapes.shape[0], : m.shapes.shape[0]]
     np.testing.assert_allclose(m.shapes.T @ (M @ m.shapes), np.eye(8), atol=1e-8)

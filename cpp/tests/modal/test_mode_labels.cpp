@@ -28,12 +28,19 @@ constexpr double H = 0.315;
 
 TEST_CASE("mode labels: known movement types", "[modes]") {
     // Axial surge: axial displacement with a half sine along the height. Inside a turn the
-    // displacement grows with theta, part of which the rigid fit sees as a tilt (about 2 %).
+    // displacement grows with theta (the turn rises by a pitch p), and the first harmonic of
+    // that ramp is exactly a tilt of the fitted rigid body, so the expansion share is not 1:
+    // the tilt angle is about the ramp's slope (pi/H cos) p/pi, and its energy share about
+    // (p/H)^2 / 2 (2.5 % for p = 70 mm, H = 315 mm; 1.6 % measured with the 0.92-turn windows).
+    // Bounded here by (p/H)^2, which a rule that mistook the surge for bending would exceed.
     auto surge = classify_field([&](const Eigen::Vector3d& p, double) -> Eigen::Vector3d {
         return Eigen::Vector3d(0, 0, std::sin(M_PI * p.z() / H));
     });
     CHECK(surge.label == "expansion");
-    CHECK(surge.axial > 0.9);
+    const double pitch_ratio = paper_spring().active_pitch / H;
+    CHECK(surge.lateral > 0.0);
+    CHECK(surge.lateral < pitch_ratio * pitch_ratio);
+    CHECK(surge.twist < 1e-4);
     CHECK_FALSE(surge.mixed);
     CHECK(surge.windows == 5);  // 4.6 turns of wire
     // Twist: rotation about the axis growing with height.
