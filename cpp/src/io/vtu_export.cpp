@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <memory>
 
 #include "coilspring/common/errors.hpp"
+#include "io/atomic_file.hpp"
 
 namespace coilspring {
 
@@ -18,8 +18,8 @@ void write_vtu(const std::string& path, const Tet10Mesh& mesh, const std::map<st
                                                  " rows and 1..9 columns");
         if (!f.allFinite()) throw InvalidParameter("fields", "field '" + name + "' has non-finite values");
     }
-    std::unique_ptr<FILE, int (*)(FILE*)> out(std::fopen(path.c_str(), "w"), &std::fclose);
-    if (!out) throw SolverError("cannot write " + path);
+    // Through a temporary file and a rename: a killed export never leaves a half .vtu (issue 20).
+    AtomicFile out(path);
     FILE* fp = out.get();
     std::fprintf(fp, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
     std::fprintf(fp, "<UnstructuredGrid>\n<Piece NumberOfPoints=\"%d\" NumberOfCells=\"%d\">\n", n, ne);
@@ -45,7 +45,7 @@ void write_vtu(const std::string& path, const Tet10Mesh& mesh, const std::map<st
         std::fprintf(fp, "</DataArray>\n");
     }
     std::fprintf(fp, "</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
-    if (std::ferror(fp)) throw SolverError("error while writing " + path);
+    out.commit();
 }
 
 }  // namespace coilspring

@@ -15,6 +15,7 @@ import numpy as np
 
 from coilspring.report.html import Page
 from coilspring.report.plots import plt, png
+from coilspring.spec import atomic_path, atomic_write_bytes
 from coilspring.study import sensitivity, table
 
 #: Outputs shown in the scatter matrix per model (as many as exist), before the stress columns.
@@ -31,7 +32,7 @@ def _fmt(v, digits=4):
 
 
 def _write_dicts(path: Path, rows, cols):
-    with open(path, "w", newline="") as fh:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:  # temp + rename (issue 20)
         w = csv.writer(fh)
         w.writerow(cols)
         for r in rows:
@@ -144,5 +145,5 @@ def write_study_report(definition, result) -> Path:
     else:
         page.p("Too few variants ran for a scatter matrix.", "unavailable")
     path = out / "index.html"
-    path.write_text(page.render())
+    atomic_write_bytes(path, page.render().encode())  # written last: its presence means complete
     return path

@@ -16,6 +16,7 @@ from typing import Callable, List, Optional
 
 from coilspring.cli.progressbar import CountBar
 from coilspring.errors import InvalidParameterError
+from coilspring.spec import atomic_write_bytes
 from coilspring.study import design, table
 from coilspring.study.definition import StudyDefinition
 from coilspring.study.evaluate import evaluate_variant
@@ -61,7 +62,7 @@ def run_study(definition: StudyDefinition, out, *, workers: Optional[int] = None
     start = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "study.json").write_text(json.dumps(definition.to_dict(), indent=2) + "\n")
+    atomic_write_bytes(out / "study.json", (json.dumps(definition.to_dict(), indent=2) + "\n").encode())
     variants = design.variants(definition)
     settings = definition.settings()
     hashes = [variant_hash(v.spec, settings) for v in variants]

@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 from typing import Dict, List
 
+from coilspring.spec import atomic_path
 from coilspring.study.definition import VARIABLE_FIELDS
 
 LEAD = ("variant", "hash", "status", "error", "warnings")
@@ -63,7 +64,7 @@ def _cell(v):
 def write_csv(table: List[dict], path) -> Path:
     path = Path(path)
     cols = columns(table)
-    with open(path, "w", newline="") as fh:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:  # temp + rename (issue 20)
         w = csv.writer(fh)
         w.writerow(cols)
         for row in table:
@@ -88,7 +89,8 @@ def write_parquet(table: List[dict], path):
         elif len(kinds) > 1:
             values = [None if v is None else str(v) for v in values]
         arrays[c] = values
-    pq.write_table(pa.table(arrays), path)
+    with atomic_path(path) as tmp:
+        pq.write_table(pa.table(arrays), tmp)
     return Path(path)
 
 
