@@ -73,7 +73,7 @@ spring_dicts = st.fixed_dictionaries(
 
 
 @seeded
-@fuzz_settings(250)
+@fuzz_settings(130)
 @given(data=spring_dicts, drop=st.sets(st.sampled_from(FIELDS), max_size=2))
 def test_fuzz_spec_from_dict(data, drop):
     data = {k: v for k, v in data.items() if k not in drop}

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -172,9 +173,16 @@ void write_reduced_model(const std::string& path, const ReducedModel& model_in) 
 }
 
 ReducedModel read_reduced_model(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) bad(path, "is a directory, not a file");
     std::ifstream in(path, std::ios::binary);
     if (!in) bad(path, "cannot be opened (missing or unreadable)");
-    const std::vector<unsigned char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<unsigned char> data;
+    try {  // a read error (a special file, an I/O error) is the file's problem, named as such
+        data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } catch (const std::exception& e) {
+        bad(path, std::string("cannot be read: ") + e.what());
+    }
     if (data.size() < 28 || std::memcmp(data.data(), kMagic, 8) != 0)
         bad(path, data.size() < 8 ? "truncated (shorter than its header)" : "not a coilspring reduced-model file");
     Reader header(path, data.data(), data.size());
