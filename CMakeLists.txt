@@ -11,6 +11,7 @@ endif()
 
 option(COILSPRING_BUILD_TESTS "Build the C++ unit tests (ctest)" ON)
 option(COILSPRING_BUILD_PYTHON "Build the pybind11 module coilspring._core" OFF)
+option(COILSPRING_BUILD_FUZZERS "Build the libFuzzer targets of cpp/fuzz (clang; scripts/fuzz.sh --libfuzzer)" OFF)
 if(SKBUILD)
   # The Python module's build tree is also the one ctest runs in (scripts/setup.sh turns the
   # tests on there, scripts/test.sh builds and runs them): the library is compiled once.
@@ -69,6 +70,10 @@ target_include_directories(coilspring_c PUBLIC
 if(COILSPRING_BUILD_TESTS)
   enable_testing()
   add_subdirectory(cpp/tests)
+endif()
+
+if(COILSPRING_BUILD_FUZZERS)
+  add_subdirectory(cpp/fuzz)
 endif()
 
 if(COILSPRING_BUILD_PYTHON)

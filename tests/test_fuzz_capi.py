@@ -231,3 +231,16 @@ def test_c_abi_names_a_folder_an_empty_and_a_missing_file(worker):
         answer = worker.run({"source": "x", "path": path, "ops": []})
         name, status, has_message, message = answer["calls"][0]
         assert status == 2 and words in message and path in message, answer["calls"][0]  # CS_FILE_ERROR
+
+
+def test_c_abi_refuses_a_step_too_small_to_compute(worker):
+    """Regression (found by the long profile of the fuzz test above): a 1e-300 s step was taken
+    and gave NaN seat forces (the step's interpolation divides by h^2, which underflows)."""
+    path = worker.tmp / "valid.csrm"
+    path.write_bytes(worker.files["contact"])
+    answer = worker.run({"source": "valid", "path": str(path),
+                         "ops": [["step", None, 1e-300], ["step", None, 1e-13], ["step", None, 1e-12]]})
+    steps = [c for c in answer["calls"] if c[0] == "cs_element_do_step"]
+    assert [s[1] for s in steps] == [1, 1, 0], steps  # CS_INVALID_ARGUMENT twice, then a picosecond step
+    assert all("step size" in s[3] and "1e-12" in s[3] for s in steps[:2]), steps
+    assert answer["nonfinite"] == []

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import example, given, strategies as st
 
 import coilspring.cli as cli
 import fake_models
@@ -103,6 +103,7 @@ def workdir():
 @seeded
 @fuzz_settings(170)
 @given(argv=argvs())
+@example(argv=["stress", "--csv", "nan", "--quiet"])
 def test_fuzz_cli(workdir, monkeypatch, argv):
     with monkeypatch.context() as m:
         fake_models.install(m, names=tuple(n for n in MODEL_NAMES if n != "linear"))
@@ -118,4 +119,7 @@ def test_fuzz_cli(workdir, monkeypatch, argv):
         lines = [line for line in text.strip().splitlines() if line.startswith("coilspring: error:")]
         assert len(lines) == 1, (argv, text)
     else:
-        assert "nan" not in out.getvalue().lower().split(), (argv, out.getvalue())
+        # No NaN among the printed numbers; the words the user typed (a file named "nan", found
+        # by the long profile: "wrote nan") are echoed, not computed.
+        typed = {a.lower() for a in argv}
+        assert "nan" not in [w for w in out.getvalue().lower().split() if w not in typed], (argv, out.getvalue())

@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "coilspring/common/errors.hpp"
@@ -110,8 +111,16 @@ void SpringElement::set_seat_motion(const Eigen::VectorXd& x, const Eigen::Vecto
 }
 
 void SpringElement::do_step(double t, double h) {
-    if (!(std::isfinite(h) && h > 0.0)) throw InvalidParameter("step size", "must be finite and > 0 s");
+    // At least a picosecond (issue 20, found by tests/test_fuzz_capi.py): the step's Hermite
+    // interpolation divides by h^2, which underflows to 0 for h = 1e-300 (NaN forces); no
+    // co-simulation steps that finely. And h must advance the element's time.
+    if (!(std::isfinite(h) && h >= 1e-12)) {
+        char got[32];
+        std::snprintf(got, sizeof got, "%g", h);
+        throw InvalidParameter("step size", std::string("must be finite and >= 1e-12 s, got ") + got + " s");
+    }
     const double now = time();
+    if (!(now + h > now)) throw InvalidParameter("step size", "too small to advance the time " + std::to_string(now) + " s");
     if (!(std::abs(t - now) <= 1e-9 * std::max({1.0, std::abs(now), h})))
         throw InvalidParameter("step start", "must equal the element's time " + std::to_string(now) + " s (got " +
                                                  std::to_string(t) + " s)");

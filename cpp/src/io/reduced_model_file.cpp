@@ -206,11 +206,14 @@ ReducedModel read_reduced_model(const std::string& path) {
         const auto type = r.get<std::uint8_t>();
         if (type == kMatrix) {
             const auto rows = r.get<std::uint64_t>(), cols = r.get<std::uint64_t>();
-            if (cols && rows > (1ull << 40) / cols) bad(path, "record '" + name + "' is too large");
+            // Each size below 2^32 too (found by cpp/fuzz): rows 2^63 x cols 0 passed as 0 bytes
+            // and became a negative Eigen size.
+            if (rows > (1ull << 32) || cols > (1ull << 32) || (cols && rows > (1ull << 40) / cols))
+                bad(path, "record '" + name + "' is too large");
             r.need(8 * rows * cols);
-            Eigen::MatrixXd m(rows, cols);
+            Eigen::MatrixXd m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
             const std::string raw = r.bytes(8 * rows * cols);
-            std::memcpy(m.data(), raw.data(), raw.size());
+            if (!raw.empty()) std::memcpy(m.data(), raw.data(), raw.size());  // m.data() is null when empty
             matrices[name] = std::move(m);
         } else if (type == kText) {
             texts[name] = r.bytes(r.get<std::uint64_t>());

@@ -16,6 +16,8 @@ constexpr double kRelTolConsistency = 1e-6;
 constexpr double kMinModulus = 1e6, kMaxModulus = 1e13;  // Pa: soft elastomers .. diamond
 constexpr double kMinDensity = 100.0, kMaxDensity = 1e5;  // kg/m^3: foams .. the densest metals
 constexpr double kMaxWireDiameter = 1.0, kMaxMeanDiameter = 10.0;  // m
+// 10 um, the finest wire springs; below it a subnormal d passed and gave D/d = inf (cpp/fuzz).
+constexpr double kMinWireDiameter = 1e-5;  // m
 constexpr double kMinActiveCoils = 1.0, kMaxCoils = 1000.0;
 
 void require_in_closed_range(const std::string& parameter, double value, double lo, double hi,
@@ -108,7 +110,8 @@ void SpringSpec::validate() const {
     require_positive("active_coils", active_coils);
     require_positive("free_height", free_height);
     require_positive("active_pitch", active_pitch);
-    require_in_closed_range("wire_diameter", wire_diameter, 0.0, kMaxWireDiameter, " m", "plausible coil springs");
+    require_in_closed_range("wire_diameter", wire_diameter, kMinWireDiameter, kMaxWireDiameter, " m",
+                            "plausible coil springs");
     require_in_closed_range("mean_diameter", mean_diameter, 0.0, kMaxMeanDiameter, " m", "plausible coil springs");
     require_in_closed_range("total_coils", total_coils, kMinActiveCoils, kMaxCoils, "", "plausible coil springs");
     require_in_closed_range("active_coils", active_coils, kMinActiveCoils, kMaxCoils, "",
