@@ -13,7 +13,7 @@ without having run the browser.
 
 All three HTML reports are covered, each built once by a short, cheap run: `coilspring report`
 (linear and chain, coarse mesh, 4 s sweep), `coilspring ride` (linear spring model, 2 s at
-120 km/h) and `coilspring study` (2 variants of the chain in this process). Each report has
+120 km/h) and `coilspring study` (3 variants of the chain in this process). Each report has
 its own least number of images and tables, from what its writer always puts on the page.
 """
 import json
@@ -118,8 +118,8 @@ def build_ride(folder: Path) -> Path:
 
 
 def build_study(folder: Path) -> Path:
-    code = cli.main(["study", "--vary", "active_coils=3.6,3.8", "--models", "chain", "--workers", "0", "--quiet",
-                     "--out", str(folder)])
+    code = cli.main(["study", "--vary", "active_coils=3.6,3.7,3.8", "--models", "chain", "--workers", "0",
+                     "--quiet", "--out", str(folder)])
     assert code == 0
     return folder / "index.html"
 
