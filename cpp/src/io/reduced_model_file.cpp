@@ -7,6 +7,7 @@
 #include <complex>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -210,9 +211,16 @@ void write_reduced_model(const std::string& path, const ReducedModel& model_in) 
 }
 
 ReducedModel read_reduced_model(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) bad(path, "is a directory, not a file");
     std::ifstream in(path, std::ios::binary);
     if (!in) bad(path, "cannot be opened (missing or unreadable)");
-    const std::vector<unsigned char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<unsigned char> data;
+    try {  // a read error (a special file, an I/O error) is the file's problem, named as such
+        data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } catch (const std::exception& e) {
+        bad(path, std::string("cannot be read: ") + e.what());
+    }
     if (data.size() < 28 || std::memcmp(data.data(), kMagic, 8) != 0)
         bad(path, data.size() < 8 ? "truncated (shorter than its header)" : "not a coilspring reduced-model file");
     Reader header(path, data.data(), data.size());
@@ -236,11 +244,14 @@ ReducedModel read_reduced_model(const std::string& path) {
         const auto type = r.get<std::uint8_t>();
         if (type == kMatrix) {
             const auto rows = r.get<std::uint64_t>(), cols = r.get<std::uint64_t>();
-            if (cols && rows > (1ull << 40) / cols) bad(path, "record '" + name + "' is too large");
+            // Each size below 2^32 too (found by cpp/fuzz): rows 2^63 x cols 0 passed as 0 bytes
+            // and became a negative Eigen size.
+            if (rows > (1ull << 32) || cols > (1ull << 32) || (cols && rows > (1ull << 40) / cols))
+                bad(path, "record '" + name + "' is too large");
             r.need(8 * rows * cols);
-            Eigen::MatrixXd m(rows, cols);
+            Eigen::MatrixXd m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
             const std::string raw = r.bytes(8 * rows * cols);
-            std::memcpy(m.data(), raw.data(), raw.size());
+            if (!raw.empty()) std::memcpy(m.data(), raw.data(), raw.size());  // m.data() is null when empty
             matrices[name] = std::move(m);
         } else if (type == kText) {
             texts[name] = r.bytes(r.get<std::uint64_t>());
