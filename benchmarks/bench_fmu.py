@@ -4,8 +4,13 @@ Steps each model through the C ABI (benchmarks/bench_fmu_capi.c, compiled here a
 built libcoilspring_c) at 1 kHz communication over a 20 s linear 1-200 Hz sweep, and runs the
 same model's Python simulate() on the same sweep in the same run:
   - chain N = 20 without contact      (target >= 2000x real time)
-  - chain N = 20 with coil contact    (target >= 500x)
-  - flexible, default mesh, 24 modes, 3 stress points (target >= 500x)
+  - chain N = 20 with coil contact    (target >= 500x), two cases:
+      "installed": preload 0.6 of the travel to solid, amplitude 0.05 of it: the coils clash only
+                   where the sweep passes the spring's surge resonances (a bogie spring in service);
+      "to solid":  preload 0.8, amplitude 0.25 of the travel: the sweep drives the chain to solid
+                   and rattles it at up to 200 Hz on every cycle (the extreme case);
+  - flexible, default mesh (the solid model's "medium" = the workbench's "default"), 24 modes,
+    3 stress points (target >= 500x)
 and the FMU driven by fmpy's Python loop (simulate_fmu; bounded by fmpy, reported only).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_fmu.py [--quick]
@@ -55,7 +60,7 @@ def compile_driver(tmp):
 def capi_run(exe, path, duration, amplitude, preload, repeat=3):
     out = subprocess.run([str(exe), str(path), str(FS), str(duration), repr(amplitude), repr(preload), str(repeat)],
                          check=True, capture_output=True, text=True).stdout.split()
-    return float(out[0]), float(out[1])
+    return float(out[0]), float(out[1]), int(out[4])
 
 
 def python_run(simulate, repeat=2):
@@ -98,30 +103,33 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         exe = compile_driver(tmp)
         cases = []
-        for contact in (False, True):
-            chain = cs.ChainModel(spec, n_masses=20, contact=contact)
-            preload, amp = (0.8 * travel, 0.25 * travel) if contact else (0.0, 1e-3)
-            cases.append((f"chain N=20 {'with' if contact else 'without'} contact", chain,
-                          ReducedModelFile.from_chain(chain), preload, amp, 500 if contact else 2000))
-        mesh = "coarse" if args.quick else "medium"
+        plain = cs.ChainModel(spec, n_masses=20, contact=False)
+        cases.append(("chain N=20 without contact", plain, ReducedModelFile.from_chain(plain), 0.0, 1e-3, 2000, True))
+        chain = cs.ChainModel(spec, n_masses=20, contact=True)
+        rm = ReducedModelFile.from_chain(chain)
+        cases.append(("chain N=20 with contact, installed (0.6 + 0.05 travel)", chain, rm, 0.6 * travel,
+                      0.05 * travel, 500, False))
+        cases.append(("chain N=20 with contact, to solid (0.8 + 0.25 travel)", chain, rm, 0.8 * travel,
+                      0.25 * travel, 500, False))
+        mesh = "coarse" if args.quick else "default"
         solid = cs.SolidModel(spec, mesh=mesh)
         points = [StressPoint(1.2, 0.0, "end_coil_inner"), StressPoint(0.5 * spec.total_coils, 0.0, "mid_inner"),
                   StressPoint(0.5 * spec.total_coils, np.pi, "mid_outer")]
         flex = cs.FlexibleModel(solid, fmax=0.0, mode_count=24, points=points)
         cases.append((f"flexible {mesh} mesh, 24 modes, 3 points", flex, ReducedModelFile.from_flexible(flex), 0.0,
-                      1e-3, 500))
+                      1e-3, 500, True))
         print(f"Force element through the C ABI at {FS:g} Hz communication, {duration:g} s sweep 1-200 Hz "
               "(one thread); the same model's Python simulate() in the same run")
-        for label, model, rm, preload, amp, target in cases:
+        for label, model, rm, preload, amp, target, through_fmpy in cases:
             path = rm.write(Path(tmp) / "model.csrm")
-            cpu, wall = capi_run(exe, path, duration, amp, preload)
-            print(f"{label}:")
+            cpu, wall, events = capi_run(exe, path, duration, amp, preload)
+            print(f"{label}:" + (f" {events} contact events" if rm.contacts else ""))
             r_capi = line("C ABI stepping", duration, cpu, wall, target)
             sweep = LinearSweep(amp, 1.0, 200.0, duration, preload=-preload, fade_in=0.1)
             pc, pw = python_run(lambda: model.simulate(sweep, sample_rate=FS))
             r_py = line("Python simulate() (exact, rtol 1e-6)", duration, pc, pw)
             print(f"  {'ratio C ABI / simulate()':<44} {r_capi / r_py:9.2f}")
-            if label.startswith("chain") and "with" in label and "without" not in label:
+            if not through_fmpy:
                 continue
             fmu = export_fmu(rm, Path(tmp) / "spring.fmu", fmi_version=2, dofs="axial")
             fc, fw = fmpy_run(fmu, duration, amp)

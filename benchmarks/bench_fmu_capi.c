@@ -71,7 +71,9 @@ int main(int argc, char** argv) {
         if (cpu < best) best = cpu;
         if (wall < best_wall) best_wall = wall;
     }
-    printf("%.9f %.9f %ld %.6g\n", best, best_wall, n, checksum);
+    long events = 0;
+    cs_element_contact_events(e, &events);
+    printf("%.9f %.9f %ld %.6g %ld\n", best, best_wall, n, checksum, events);
     cs_element_free(e);
     return 0;
 }

@@ -41,6 +41,15 @@ fmi2Status unsupported(fmi2Component c, const char* what) {
 
 }  // namespace
 
+// Getter and setter of a type without variables: a call with none succeeds, others fail.
+#define NO_VARIABLES(Name, Type)                                                                      \
+    fmi2Status fmi2Get##Name(fmi2Component c, const fmi2ValueReference[], size_t nvr, Type[]) {       \
+        return nvr ? unsupported(c, "fmi2Get" #Name) : fmi2OK;                                        \
+    }                                                                                                 \
+    fmi2Status fmi2Set##Name(fmi2Component c, const fmi2ValueReference[], size_t nvr, const Type[]) { \
+        return nvr ? unsupported(c, "fmi2Set" #Name) : fmi2OK;                                        \
+    }
+
 extern "C" {
 
 const char* fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -100,85 +109,43 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     CHECK_COMPONENT(c);
-    for (size_t i = 0; i < nvr; ++i)
-        if (const Status s = as(c)->instance.get_real(vr[i], value[i]); s != Status::ok) return status(s);
-    return fmi2OK;
+    return status(as(c)->instance.get_reals(vr, nvr, value));
 }
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
     CHECK_COMPONENT(c);
-    for (size_t i = 0; i < nvr; ++i)
-        if (const Status s = as(c)->instance.set_real(vr[i], value[i]); s != Status::ok) return status(s);
-    return fmi2OK;
+    return status(as(c)->instance.set_reals(vr, nvr, value));
 }
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference[], size_t nvr, fmi2Integer[]) {
-    return nvr ? unsupported(c, "fmi2GetInteger") : fmi2OK;
-}
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference[], size_t nvr, fmi2Boolean[]) {
-    return nvr ? unsupported(c, "fmi2GetBoolean") : fmi2OK;
-}
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference[], size_t nvr, fmi2String[]) {
-    return nvr ? unsupported(c, "fmi2GetString") : fmi2OK;
-}
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference[], size_t nvr, const fmi2Integer[]) {
-    return nvr ? unsupported(c, "fmi2SetInteger") : fmi2OK;
-}
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference[], size_t nvr, const fmi2Boolean[]) {
-    return nvr ? unsupported(c, "fmi2SetBoolean") : fmi2OK;
-}
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference[], size_t nvr, const fmi2String[]) {
-    return nvr ? unsupported(c, "fmi2SetString") : fmi2OK;
-}
+// The types this FMU has no variables of: empty calls succeed.
+NO_VARIABLES(Integer, fmi2Integer)
+NO_VARIABLES(Boolean, fmi2Boolean)
+NO_VARIABLES(String, fmi2String)
 
+// FMU state: one implementation for both FMI versions (Instance::get_fmu_state ...).
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state) {
     CHECK_COMPONENT(c);
-    if (!state) return status(as(c)->instance.fail(Status::error, "fmi2GetFMUstate: FMUstate is NULL"));
-    auto* s = static_cast<Instance::Snapshot*>(*state);
-    if (!s) s = new (std::nothrow) Instance::Snapshot();
-    if (!s) return fmi2Error;
-    const Status r = as(c)->instance.get_state(*s);
-    *state = s;
-    return status(r);
+    return status(as(c)->instance.get_fmu_state(state, "fmi2GetFMUstate"));
 }
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     CHECK_COMPONENT(c);
-    if (!state) return status(as(c)->instance.fail(Status::error, "fmi2SetFMUstate: FMUstate is NULL"));
-    return status(as(c)->instance.set_state(*static_cast<Instance::Snapshot*>(state)));
+    return status(as(c)->instance.set_fmu_state(state, "fmi2SetFMUstate"));
 }
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* state) {
     CHECK_COMPONENT(c);
-    if (state) delete static_cast<Instance::Snapshot*>(*state), *state = nullptr;
+    Instance::free_fmu_state(state);
     return fmi2OK;
 }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t* size) {
     CHECK_COMPONENT(c);
-    if (!state || !size) return status(as(c)->instance.fail(Status::error, "fmi2SerializedFMUstateSize: NULL argument"));
-    *size = sizeof(double) * Instance::flatten(*static_cast<Instance::Snapshot*>(state)).size();
-    return fmi2OK;
+    return status(as(c)->instance.serialized_size(state, size, "fmi2SerializedFMUstateSize"));
 }
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte data[], size_t size) {
     CHECK_COMPONENT(c);
-    if (!state || !data) return status(as(c)->instance.fail(Status::error, "fmi2SerializeFMUstate: NULL argument"));
-    const std::vector<double> d = Instance::flatten(*static_cast<Instance::Snapshot*>(state));
-    if (size != sizeof(double) * d.size())
-        return status(as(c)->instance.fail(Status::error, "fmi2SerializeFMUstate: wrong buffer size"));
-    std::memcpy(data, d.data(), size);
-    return fmi2OK;
+    return status(as(c)->instance.serialize(state, reinterpret_cast<unsigned char*>(data), size, "fmi2SerializeFMUstate"));
 }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte data[], size_t size, fmi2FMUstate* state) {
     CHECK_COMPONENT(c);
-    if (!state || !data || size % sizeof(double))
-        return status(as(c)->instance.fail(Status::error, "fmi2DeSerializeFMUstate: not a serialized state"));
-    std::vector<double> d(size / sizeof(double));
-    std::memcpy(d.data(), data, size);
-    auto* s = new (std::nothrow) Instance::Snapshot();
-    if (!s) return fmi2Error;
-    const Status r = as(c)->instance.unflatten(d.data(), d.size(), *s);
-    if (r != Status::ok) {
-        delete s;
-        return status(r);
-    }
-    *state = s;
-    return fmi2OK;
+    return status(as(c)->instance.deserialize(reinterpret_cast<const unsigned char*>(data), size, state,
+                                              "fmi2DeSerializeFMUstate"));
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,

@@ -113,17 +113,13 @@ fmi3Status fmi3Reset(fmi3Instance c) {
 fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[], size_t nValues) {
     CHECK_INSTANCE(c);
     if (nValues < nvr) return status(as(c)->instance.fail(Status::error, "fmi3GetFloat64: nValues < nValueReferences"));
-    for (size_t i = 0; i < nvr; ++i)
-        if (const Status s = as(c)->instance.get_real(vr[i], values[i]); s != Status::ok) return status(s);
-    return fmi3OK;
+    return status(as(c)->instance.get_reals(vr, nvr, values));
 }
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 values[],
                           size_t nValues) {
     CHECK_INSTANCE(c);
     if (nValues < nvr) return status(as(c)->instance.fail(Status::error, "fmi3SetFloat64: nValues < nValueReferences"));
-    for (size_t i = 0; i < nvr; ++i)
-        if (const Status s = as(c)->instance.set_real(vr[i], values[i]); s != Status::ok) return status(s);
-    return fmi3OK;
+    return status(as(c)->instance.set_reals(vr, nvr, values));
 }
 
 NO_VARIABLES(Float32, fmi3Float32, const)
@@ -159,56 +155,31 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueReference, size_
     return unsupported(c, "fmi3GetVariableDependencies (see modelDescription.xml)");
 }
 
+// FMU state: one implementation for both FMI versions (Instance::get_fmu_state ...).
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState* state) {
     CHECK_INSTANCE(c);
-    if (!state) return status(as(c)->instance.fail(Status::error, "fmi3GetFMUState: FMUState is NULL"));
-    auto* s = static_cast<Instance::Snapshot*>(*state);
-    if (!s) s = new (std::nothrow) Instance::Snapshot();
-    if (!s) return fmi3Error;
-    const Status r = as(c)->instance.get_state(*s);
-    *state = s;
-    return status(r);
+    return status(as(c)->instance.get_fmu_state(state, "fmi3GetFMUState"));
 }
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) {
     CHECK_INSTANCE(c);
-    if (!state) return status(as(c)->instance.fail(Status::error, "fmi3SetFMUState: FMUState is NULL"));
-    return status(as(c)->instance.set_state(*static_cast<Instance::Snapshot*>(state)));
+    return status(as(c)->instance.set_fmu_state(state, "fmi3SetFMUState"));
 }
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState* state) {
     CHECK_INSTANCE(c);
-    if (state) delete static_cast<Instance::Snapshot*>(*state), *state = nullptr;
+    Instance::free_fmu_state(state);
     return fmi3OK;
 }
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t* size) {
     CHECK_INSTANCE(c);
-    if (!state || !size) return status(as(c)->instance.fail(Status::error, "fmi3SerializedFMUStateSize: NULL argument"));
-    *size = sizeof(double) * Instance::flatten(*static_cast<Instance::Snapshot*>(state)).size();
-    return fmi3OK;
+    return status(as(c)->instance.serialized_size(state, size, "fmi3SerializedFMUStateSize"));
 }
 fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte data[], size_t size) {
     CHECK_INSTANCE(c);
-    if (!state || !data) return status(as(c)->instance.fail(Status::error, "fmi3SerializeFMUState: NULL argument"));
-    const std::vector<double> d = Instance::flatten(*static_cast<Instance::Snapshot*>(state));
-    if (size != sizeof(double) * d.size())
-        return status(as(c)->instance.fail(Status::error, "fmi3SerializeFMUState: wrong buffer size"));
-    std::memcpy(data, d.data(), size);
-    return fmi3OK;
+    return status(as(c)->instance.serialize(state, data, size, "fmi3SerializeFMUState"));
 }
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte data[], size_t size, fmi3FMUState* state) {
     CHECK_INSTANCE(c);
-    if (!state || !data || size % sizeof(double))
-        return status(as(c)->instance.fail(Status::error, "fmi3DeserializeFMUState: not a serialized state"));
-    std::vector<double> d(size / sizeof(double));
-    std::memcpy(d.data(), data, size);
-    auto* s = new (std::nothrow) Instance::Snapshot();
-    if (!s) return fmi3Error;
-    const Status r = as(c)->instance.unflatten(d.data(), d.size(), *s);
-    if (r != Status::ok) {
-        delete s;
-        return status(r);
-    }
-    *state = s;
-    return fmi3OK;
+    return status(as(c)->instance.deserialize(data, size, state, "fmi3DeserializeFMUState"));
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknowns[], size_t nUnknowns,

@@ -2,7 +2,9 @@
 #include "fmu_instance.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <exception>
+#include <new>
 #include <fstream>
 #include <sstream>
 
@@ -114,6 +116,20 @@ Status Instance::set_real(unsigned vr, double value) {
     return fail(Status::error, "setReal: value reference " + std::to_string(vr) + " is not an input or parameter");
 }
 
+Status Instance::get_reals(const unsigned* vr, std::size_t n, double* values) {
+    if (n && (!vr || !values)) return fail(Status::error, "get: NULL value references or values");
+    for (std::size_t i = 0; i < n; ++i)
+        if (const Status s = get_real(vr[i], values[i]); s != Status::ok) return s;
+    return Status::ok;
+}
+
+Status Instance::set_reals(const unsigned* vr, std::size_t n, const double* values) {
+    if (n && (!vr || !values)) return fail(Status::error, "set: NULL value references or values");
+    for (std::size_t i = 0; i < n; ++i)
+        if (const Status s = set_real(vr[i], values[i]); s != Status::ok) return s;
+    return Status::ok;
+}
+
 Status Instance::directional_derivative(const unsigned* unknowns, std::size_t n_unknown, const unsigned* knowns,
                                         std::size_t n_known, const double* dv_known, double* dv_unknown) {
     return guarded("getDirectionalDerivative", [&] {
@@ -176,6 +192,54 @@ Status Instance::unflatten(const double* d, std::size_t n, Snapshot& s) {
     s.v = Eigen::Map<const Eigen::VectorXd>(d + 2 + ne + m, m);
     s.preload_deflection = d[2 + ne + 2 * m], s.preload_force = d[3 + ne + 2 * m], s.start_time = d[4 + ne + 2 * m];
     s.initialized = d[5 + ne + 2 * m] != 0.0;
+    return Status::ok;
+}
+
+Status Instance::get_fmu_state(void** state, const char* call) {
+    if (!state) return fail(Status::error, std::string(call) + ": the state pointer is NULL");
+    auto* s = static_cast<Snapshot*>(*state);  // an existing state is overwritten
+    if (!s) s = new (std::nothrow) Snapshot();
+    if (!s) return fail(Status::error, std::string(call) + ": out of memory");
+    const Status r = get_state(*s);
+    *state = s;
+    return r;
+}
+
+Status Instance::set_fmu_state(const void* state, const char* call) {
+    if (!state) return fail(Status::error, std::string(call) + ": the state is NULL");
+    return set_state(*static_cast<const Snapshot*>(state));
+}
+
+void Instance::free_fmu_state(void** state) {
+    if (state) delete static_cast<Snapshot*>(*state), *state = nullptr;
+}
+
+Status Instance::serialized_size(const void* state, std::size_t* size, const char* call) {
+    if (!state || !size) return fail(Status::error, std::string(call) + ": NULL argument");
+    *size = sizeof(double) * flatten(*static_cast<const Snapshot*>(state)).size();
+    return Status::ok;
+}
+
+Status Instance::serialize(const void* state, unsigned char* data, std::size_t size, const char* call) {
+    if (!state || !data) return fail(Status::error, std::string(call) + ": NULL argument");
+    const std::vector<double> d = flatten(*static_cast<const Snapshot*>(state));
+    if (size != sizeof(double) * d.size()) return fail(Status::error, std::string(call) + ": wrong buffer size");
+    std::memcpy(data, d.data(), size);
+    return Status::ok;
+}
+
+Status Instance::deserialize(const unsigned char* data, std::size_t size, void** state, const char* call) {
+    if (!state || !data || size % sizeof(double)) return fail(Status::error, std::string(call) + ": not a serialized state");
+    std::vector<double> d(size / sizeof(double));
+    std::memcpy(d.data(), data, size);
+    auto* s = new (std::nothrow) Snapshot();
+    if (!s) return fail(Status::error, std::string(call) + ": out of memory");
+    const Status r = unflatten(d.data(), d.size(), *s);
+    if (r != Status::ok) {
+        delete s;
+        return r;
+    }
+    *state = s;
     return Status::ok;
 }
 

@@ -31,6 +31,9 @@ public:
 
     Status get_real(unsigned vr, double& value);
     Status set_real(unsigned vr, double value);
+    // The same over arrays (fmi2GetReal / fmi3GetFloat64 ...): stops at the first failure.
+    Status get_reals(const unsigned* vr, std::size_t n, double* values);
+    Status set_reals(const unsigned* vr, std::size_t n, const double* values);
     // d(forces)/d(displacements) along dv_known: the model's static stiffness.
     Status directional_derivative(const unsigned* unknowns, std::size_t n_unknown, const unsigned* knowns,
                                   std::size_t n_known, const double* dv_known, double* dv_unknown);
@@ -45,6 +48,15 @@ public:
     Status set_state(const Snapshot& s);
     static std::vector<double> flatten(const Snapshot& s);
     Status unflatten(const double* data, std::size_t n, Snapshot& s);
+
+    // The FMU-state calls of both FMI versions on an opaque handle (a Snapshot*); `call` names
+    // the FMI function in the logged message.
+    Status get_fmu_state(void** state, const char* call);
+    Status set_fmu_state(const void* state, const char* call);
+    static void free_fmu_state(void** state);
+    Status serialized_size(const void* state, std::size_t* size, const char* call);
+    Status serialize(const void* state, unsigned char* data, std::size_t size, const char* call);
+    Status deserialize(const unsigned char* data, std::size_t size, void** state, const char* call);
 
     Status fail(Status s, const std::string& message) {
         if (log_) log_(s, s == Status::error || s == Status::fatal ? "logStatusError" : "logStatusWarning", message);

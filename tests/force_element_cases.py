@@ -21,9 +21,18 @@ def flexible(points=None, fmax=400.0):
     return coilspring.FlexibleModel(solid, fmax=fmax, points=points)
 
 
-def sampled_sweep(fs, duration, amplitude, f0=1.0, f1=200.0, fade_in=0.05):
-    """t, relative top-seat displacement and velocity at the knots (spline slopes)."""
-    t = np.arange(int(round(duration * fs)) + 1) / fs
+def beam(contact=False):
+    """The beam at the workbench's coarse level (12 elements per coil), reduced by Craig-Bampton
+    below 1 kHz in its FMU and in its simulate()."""
+    return coilspring.BeamModel(SPEC, elements_per_coil=12, contact=contact)
+
+
+def sampled_sweep(fs, duration, amplitude, f0=1.0, f1=200.0, fade_in=0.05, record=None):
+    """t, relative top-seat displacement and velocity at the knots (spline slopes). record: sample
+    only the first `record` seconds of the sweep (f0-f1 over `duration`); the slopes are those of
+    the spline through the recorded samples, the input simulate() gets (cheaper tests where only
+    the start is compared)."""
+    t = np.arange(int(round(min(duration, record or duration) * fs)) + 1) / fs
     x = LinearSweep(amplitude, f0, f1, duration, fade_in=fade_in).evaluate(t)[0]
     v = SampledMotion(t, x).evaluate(t)[1]
     return t, x, v
@@ -46,4 +55,4 @@ def contact_window(t, r, after=0.01):
     return int(np.searchsorted(t, t_end, side="right"))
 
 
-__all__ = ["contact_window", "SPEC", "TRAVEL", "chain", "flexible", "sampled_sweep", "reference", "ReducedModelFile"]
+__all__ = ["beam", "contact_window", "SPEC", "TRAVEL", "chain", "flexible", "sampled_sweep", "reference", "ReducedModelFile"]

@@ -19,22 +19,24 @@ from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
 
 from coilspring.io.fmu import export_fmu
 from coilspring.io.reduced_model import ReducedModelFile
-from force_element_cases import TRAVEL, chain, contact_window, flexible, reference, sampled_sweep
+from force_element_cases import TRAVEL, beam, chain, contact_window, flexible, reference, sampled_sweep
 
 FS = 10_000.0   # communication rate of the sweep [Hz]
 
 
 @pytest.fixture(scope="module")
 def models():
-    return {"chain": chain(contact=True), "flexible": flexible()}
+    return {"chain": chain(contact=True), "flexible": flexible(), "beam": beam()}
 
 
 @pytest.fixture(scope="module")
 def fmus(models, tmp_path_factory):
     d = tmp_path_factory.mktemp("fmu")
     out = {}
+    build = {"chain": ReducedModelFile.from_chain, "flexible": ReducedModelFile.from_flexible,
+             "beam": ReducedModelFile.from_beam}
     for name, model in models.items():
-        rm = ReducedModelFile.from_chain(model) if name == "chain" else ReducedModelFile.from_flexible(model)
+        rm = build[name](model)
         for version in (2, 3):
             out[name, version] = export_fmu(rm, d / f"{name}{version}.fmu", fmi_version=version,
                                             dofs="axial" if name == "chain" else "all")
@@ -98,7 +100,7 @@ class Driven:
 
 
 @pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.parametrize("name", ["chain", "flexible"])
+@pytest.mark.parametrize("name", ["chain", "flexible", "beam"])
 def test_validate_fmu_finds_no_problem(fmus, name, version):
     assert validate_fmu(str(fmus[name, version])) == []
     with zipfile.ZipFile(fmus[name, version]) as z:
@@ -108,25 +110,28 @@ def test_validate_fmu_finds_no_problem(fmus, name, version):
 
 
 @pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.parametrize("name", ["chain", "flexible"])
+@pytest.mark.parametrize("name", ["chain", "flexible", "beam"])
 def test_sweep_through_fmpy_equals_simulate(models, fmus, name, version):
-    """1-200 Hz sweep sampled at 10 kHz; inputs set before doStep(t, h) are the motion at t + h."""
+    """1-200 Hz sweep sampled at 10 kHz; inputs set before doStep(t, h) are the motion at t + h.
+    The beam: its Craig-Bampton reduction (the one its simulate() integrates), all 12 seat DOFs
+    as inputs, the top seat moved axially."""
     preload, amp, duration = ((0.8 * TRAVEL, 0.25 * TRAVEL, 0.15) if name == "chain" else (0.0, 1e-3, 0.25))
-    t, x, v = sampled_sweep(FS, duration, amp)
+    # With contact only the contact window is compared: the record ends 5 ms after it.
+    t, x, v = sampled_sweep(FS, duration, amp, record=0.05 if name == "chain" else None)
+    r = reference(models[name], t, x, preload)
+    w = contact_window(t, r)   # the whole record without contact
     d = Driven(fmus[name, version], version)
     F = d.sweep(t, x, v, preload)
     d.close()
-    r = reference(models[name], t, x, preload)
     peak = max(np.abs(r.force_top).max(), np.abs(r.force_bottom).max())
-    w = contact_window(t, r)   # the whole record without contact
     assert np.abs(F[:w, 0] + r.force_top[:w]).max() <= 1e-6 * peak
     assert np.abs(F[:w, 1] - r.force_bottom[:w]).max() <= 1e-6 * peak
     if name == "chain":
-        assert len(r.events) > 10   # the sweep runs the coils into contact
+        assert len(r.events) > 10 and w < len(t)   # the sweep runs the coils into contact
 
 
 def test_two_instances_are_independent(fmus):
-    t, x, v = sampled_sweep(FS, 0.1, 0.2 * TRAVEL, 20.0, 150.0)
+    t, x, v = sampled_sweep(FS, 0.1, 0.2 * TRAVEL, 20.0, 150.0, record=0.04)
     path = fmus["chain", 2]
     alone = Driven(path, 2, "alone")
     ref_a = alone.sweep(t, x, v, 0.8 * TRAVEL)

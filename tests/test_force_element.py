@@ -63,13 +63,15 @@ def _element_forces(element, x, v, h, top):
 def test_chain_with_contact_equals_simulate_on_the_same_sampled_input():
     model = chain(contact=True)
     preload = 0.8 * TRAVEL
-    t, x, v = sampled_sweep(2000.0, 0.2, 0.25 * TRAVEL)
+    # Compared through the contact window (first event ~35 ms, + 10 ms): 60 ms are recorded.
+    t, x, v = sampled_sweep(2000.0, 0.2, 0.25 * TRAVEL, record=0.06)
     element = ReducedModelFile.from_chain(model).element()
     element.set_preload_deflection(preload)
     F, _ = _element_forces(element, x, v, t[1] - t[0], element.seat_dof("top_uz"))
     r = reference(model, t, x, preload)
     peak = max(np.abs(r.force_top).max(), np.abs(r.force_bottom).max())
     w = contact_window(t, r)
+    assert w < len(t)    # the window ends inside the record
     # Force on the top seat's body = -F_top (the seat's reaction); on the bottom seat = F_bottom.
     assert np.abs(F[:w, 1] + r.force_top[:w]).max() <= 1e-6 * peak
     assert np.abs(F[:w, 0] - r.force_bottom[:w]).max() <= 1e-6 * peak

@@ -75,6 +75,8 @@ COILSPRING_API cs_status cs_element_time(const cs_element* e, double* t);
 COILSPRING_API cs_status cs_element_seat_forces(cs_element* e, double* forces);
 COILSPRING_API cs_status cs_element_stress(const cs_element* e, double* stress);
 COILSPRING_API cs_status cs_element_closed_contacts(const cs_element* e, int* closed);
+/* Contact events (a contact closing or opening) since the last reset. */
+COILSPRING_API cs_status cs_element_contact_events(const cs_element* e, long* events);
 /* d forces / d seat displacements (count x count, column-major): the static stiffness. */
 COILSPRING_API cs_status cs_element_force_jacobian(const cs_element* e, double* jacobian);
 

@@ -121,14 +121,14 @@ cs_status cs_element_time(const cs_element* e, double* t) {
 cs_status cs_element_seat_forces(cs_element* e, double* forces) {
     return guarded([&] {
         need(e, "element"), need(forces, "forces");
-        const Eigen::VectorXd f = e->element->seat_forces();
+        const Eigen::VectorXd& f = e->element->seat_forces();
         Eigen::Map<Eigen::VectorXd>(forces, f.size()) = f;
     });
 }
 cs_status cs_element_stress(const cs_element* e, double* stress) {
     return guarded([&] {
         need(e, "element");
-        const Eigen::MatrixXd s = e->element->stress();
+        const Eigen::MatrixXd& s = e->element->stress();
         if (s.rows() == 0) return;
         need(stress, "stress");
         Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>>(stress, s.rows(), 7) = s;
@@ -136,6 +136,9 @@ cs_status cs_element_stress(const cs_element* e, double* stress) {
 }
 cs_status cs_element_closed_contacts(const cs_element* e, int* closed) {
     return guarded([&] { need(e, "element"), need(closed, "closed"); *closed = e->element->closed_contacts(); });
+}
+cs_status cs_element_contact_events(const cs_element* e, long* events) {
+    return guarded([&] { need(e, "element"), need(events, "events"); *events = e->element->contact_events(); });
 }
 cs_status cs_element_force_jacobian(const cs_element* e, double* jacobian) {
     return guarded([&] {

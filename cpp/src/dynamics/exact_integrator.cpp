@@ -231,6 +231,14 @@ double ExactIntegrator::hermite_root(int c, double h, double s_new) const {
     return hi * h;
 }
 
+bool ExactIntegrator::hermite_dips(int c, double h) const {
+    const HermiteGap p = hermite_gap(c, h);
+    if (!(p.d0 < 0.0 && p.d1 > 0.0)) return false;
+    for (int k = 1; k < 16; ++k)
+        if (p(k / 16.0) < 0.0) return true;
+    return false;
+}
+
 // Both ends of the step have the old sign but the Hermite cubic dips through zero between
 // them: returns true and s_new (a time inside with the new sign, exactly checked).
 bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new) {
@@ -269,7 +277,7 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
         // With contacts, a gap can only be followed (end signs, Hermite check) if the step
         // resolves the state's fastest mode: a longer step could pass a whole contact unseen.
         const bool unresolved = nc_ && h * cs_->omega_max > kResolvedPhase;
-        if (f.error_ratio > 1.0 || unresolved) {
+        if ((f.error_ratio > 1.0 && !cubic_drives_) || unresolved) {
             ++stats_.error_test_failures;
             if (on_grid) return false;
             if (!(h > 1e-12))
@@ -455,11 +463,26 @@ void ExactIntegrator::reactions(double t, Eigen::VectorXd& R) {
     u_.resize(3 * nd_);
     for (int d = 0; d < nd_; ++d)
         u_(3 * d) = motion_[d].value, u_(3 * d + 1) = motion_[d].velocity, u_(3 * d + 2) = motion_[d].acceleration;
-    R = cs_->R0 + cs_->Ru * u_;
-    R.noalias() += (cs_->Rz * z_).real();
+    R = cs_->R0;
+    R.noalias() += cs_->Ru * u_;
+    // Re(Rz z) by hand: no complex temporary (the force element asks for it every step).
+    const Eigen::Index K = z_.size();
+    for (Eigen::Index j = 0; j < K; ++j) {
+        const double zr = z_(j).real(), zi = z_(j).imag();
+        const std::complex<double>* col = cs_->Rz.col(j).data();
+        for (Eigen::Index r = 0; r < m_; ++r) R(r) += col[r].real() * zr - col[r].imag() * zi;
+    }
 }
 
 Eigen::VectorXd ExactIntegrator::free_displacement() const { return (cs_->Vq * z_).real(); }
+void ExactIntegrator::free_displacement(Eigen::VectorXd& q) const {
+    q.setZero(n_);
+    for (Eigen::Index j = 0; j < z_.size(); ++j) {
+        const double zr = z_(j).real(), zi = z_(j).imag();
+        const std::complex<double>* col = cs_->Vq.col(j).data();
+        for (Eigen::Index r = 0; r < n_; ++r) q(r) += col[r].real() * zr - col[r].imag() * zi;
+    }
+}
 Eigen::VectorXd ExactIntegrator::free_velocity() const { return (cs_->Vv * z_).real(); }
 
 SimulationOutput ExactIntegrator::run() {

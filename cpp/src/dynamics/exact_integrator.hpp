@@ -39,8 +39,15 @@ public:
     void begin(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const std::vector<char>& active);
     void set_modal_state(double t, const std::vector<char>& active, const Eigen::VectorXcd& z);
     void step(double t0, double h);
+    // The same step when drive d moves along the cubic with Hermite end data (x0(d), v0(d)) at
+    // t0 and (x1(d), v1(d)) at t0 + h (HermiteStepper; the drives' motion must be that cubic):
+    // cached per-state cubic weights, substeps that resolve the state's fastest mode when there
+    // are contacts, and the general path only for a substep in which a contact changes side.
+    void step_cubic(double t0, double h, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
+                    const Eigen::VectorXd& x1, const Eigen::VectorXd& v1);
     void reactions(double t, Eigen::VectorXd& R);  // R_p at time t on the current state
     Eigen::VectorXd free_displacement() const;
+    void free_displacement(Eigen::VectorXd& q) const;
     Eigen::VectorXd free_velocity() const;
     const Eigen::VectorXcd& modal_state() const { return z_; }
     const std::vector<char>& active() const { return active_; }
@@ -81,6 +88,17 @@ private:
         }
     };
     HermiteGap hermite_gap(int c, double h) const;
+    // The Hermite cubic of contact c's gap over a step of length h dips to its other side.
+    bool hermite_dips(int c, double h) const;
+    const CubicWeights& cubic_for(ContactState& cs, double h, int substeps);
+    // True when no contact can change side over the whole caller's step [0, h] of step_cubic()
+    // (z_ at its start, z_end_ and gaps_end_ at its end): each gap's Hermite cubic stays on its
+    // side by more than the cubic's error bound h^4 / 384 max|g''''| (g'''' bounded mode by mode
+    // by the free vibration the step starts with): the step needs no substeps even where it
+    // does not resolve the fastest mode.
+    bool step_clear(double h);
+    void propagate_cubic(const CubicWeights& w, const std::vector<MotionSample>& a, const std::vector<MotionSample>& b,
+                         Eigen::VectorXcd& z1) const;
     double hermite_root(int c, double h, double s_new) const;
     // True when gap value g lies on the side contact c is not in yet (it has crossed).
     bool across(int c, double g) const { return active_[c] ? g > 0.0 : g < 0.0; }
@@ -122,12 +140,18 @@ private:
     std::vector<Crossing> candidates_;                     // a step's crossings
     std::vector<char> located_;
     Eigen::VectorXd u_, x_;                               // record(): drive signals, prescribed motion
+    Eigen::Matrix<double, 4, Eigen::Dynamic> cubic_;      // step_cubic(): monomial coefficients per drive
+    std::vector<MotionSample> cubic_start_, cubic_end_;   // step_cubic(): motion at the substep ends
     double cached_t_ = std::numeric_limits<double>::quiet_NaN();
     std::size_t next_break_ = 0;                          // first breakpoint not passed
     double grid_interval_ = 0.0;                          // the interval the grid weights are for
     int substeps_ = 1;                                    // grid substeps per interval
     IntegratorStats stats_;
     long stalled_events_ = 0;
+    // step_cubic()'s event substeps: the drives are the step's cubic, which the degree-5
+    // interpolant reproduces to round-off, so its check (relative to 1 m, meaningless for
+    // the accelerations of short steps) is not applied.
+    bool cubic_drives_ = false;
 };
 
 }  // namespace coilspring::detail

@@ -43,6 +43,8 @@ struct HermiteStepper::Impl {
     std::vector<Drive> drives;
     std::unique_ptr<detail::ExactIntegrator> integrator;
     Eigen::VectorXd x, v;               // prescribed motion at the current time
+    Eigen::VectorXd x0, v0;             // step(): the motion at the step's start
+    Eigen::VectorXd R;                  // reactions()
     bool started = false;
     long events = 0;                    // contact events since start()
 
@@ -122,11 +124,11 @@ void HermiteStepper::step(double h, const Eigen::VectorXd& x1, const Eigen::Vect
     if (!(std::isfinite(h) && h > 0.0)) throw InvalidParameter("step size", "must be finite and > 0 s");
     check_motion(x1, v1, prescribed_count());
     const double t0 = I.time();
-    const Eigen::VectorXd x0 = I.x, v0 = I.v;
-    I.set_segment(t0, h, x0, v0, x1, v1);
+    I.x0 = I.x, I.v0 = I.v;  // no allocation after the first step
+    I.set_segment(t0, h, I.x0, I.v0, x1, v1);
     I.t_no_drive = t0 + h;
     try {
-        I.integrator->step(t0, h);
+        I.integrator->step_cubic(t0, h, I.x0, I.v0, x1, v1);
         I.events += static_cast<long>(I.integrator->event_count());
         I.integrator->clear_events();  // counted, not kept: a long run must not grow
     } catch (const detail::NotDiagonalizable& e) {
@@ -139,10 +141,14 @@ const Eigen::VectorXd& HermiteStepper::prescribed_displacement() const { return 
 const Eigen::VectorXd& HermiteStepper::prescribed_velocity() const { return impl_->v; }
 
 Eigen::VectorXd HermiteStepper::reactions() {
-    Eigen::VectorXd R;
-    impl_->integrator->reactions(time(), R);
-    return R;
+    impl_->integrator->reactions(time(), impl_->R);
+    return impl_->R;
 }
+const Eigen::VectorXd& HermiteStepper::reactions_now() {
+    impl_->integrator->reactions(time(), impl_->R);
+    return impl_->R;
+}
+void HermiteStepper::free_displacement(Eigen::VectorXd& q) const { impl_->integrator->free_displacement(q); }
 Eigen::VectorXd HermiteStepper::free_displacement() const { return impl_->integrator->free_displacement(); }
 Eigen::VectorXd HermiteStepper::free_velocity() const { return impl_->integrator->free_velocity(); }
 const std::vector<char>& HermiteStepper::active_contacts() const { return impl_->integrator->active(); }

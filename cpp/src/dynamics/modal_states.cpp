@@ -195,4 +195,28 @@ StepWeights ModalSystem::weights(const ContactState& cs, double h) const {
     return w;
 }
 
+CubicWeights ModalSystem::cubic_weights(const ContactState& cs, double h) const {
+    const StepWeights w = weights(cs, h);
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    // The cubic p(sigma) = c0 + c1 sigma + c2 sigma^2 + c3 sigma^3, sigma = r / h, of each unit
+    // Hermite datum (x0, v0, x1, v1), and the monomial coefficients of s, s', s'' it gives.
+    const double c[4][4] = {{1.0, 0.0, -3.0, 2.0}, {0.0, h, -2.0 * h, h}, {0.0, 0.0, 3.0, -2.0}, {0.0, 0.0, -h, h}};
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(kNodes * ns, 4 * nd_);
+    for (Eigen::Index s = 0; s < ns; ++s) {
+        const int d = signals_[s].drive, order = signals_[s].order;
+        for (int k = 0; k < 4; ++k) {
+            const double* p = c[k];
+            const double mono[3][4] = {{p[0], p[1], p[2], p[3]},
+                                       {p[1] / h, 2.0 * p[2] / h, 3.0 * p[3] / h, 0.0},
+                                       {2.0 * p[2] / (h * h), 6.0 * p[3] / (h * h), 0.0, 0.0}};
+            for (int i = 0; i < 4; ++i) T(i * ns + s, 4 * d + k) = mono[order][i];
+        }
+    }
+    CubicWeights out;
+    out.decay = w.decay;
+    out.constant = w.constant;
+    out.data = w.forcing * T.cast<cplx>();
+    return out;
+}
+
 }  // namespace coilspring::detail

@@ -29,6 +29,15 @@ struct StepWeights {
     Eigen::VectorXcd constant;   // h phi_1(lambda h) g0_j
 };
 
+// Exact propagation over one step length H when every drive is a cubic over the step given by
+// its Hermite end data (HermiteStepper): the StepWeights' forcing contracted once with the
+// cubic's monomial coefficients, so that a step costs K x 4 per drive instead of K x 6 per signal.
+struct CubicWeights {
+    Eigen::VectorXcd decay;      // e^{lambda H}
+    Eigen::MatrixXcd data;       // kept x (4 drives): column 4d + k for x0, v0, x1, v1 of drive d
+    Eigen::VectorXcd constant;
+};
+
 // The modal form of the system for one set of closed contacts.
 struct ContactState {
     Eigen::VectorXcd lambda;                 // kept modes (one of each conjugate pair)
@@ -44,6 +53,14 @@ struct ContactState {
     Eigen::MatrixXd gaps;
     double omega_max = 0.0;                  // largest |lambda| [rad/s]
     std::map<int, StepWeights> grid_steps;   // by substeps per output interval
+    double cubic_h = 0.0;                    // the caller's step the cubic weights are for
+    std::map<int, CubicWeights> cubic_steps; // by substeps per caller's step
+    // For the gap bound of an unresolved step (ExactIntegrator::step_clear): |a_c . Vq_j| per
+    // contact and mode, 1 / lambda, |lambda|^4; filled on first use.
+    Eigen::MatrixXd gap_abs;
+    Eigen::VectorXcd inv_lambda;
+    Eigen::VectorXd lambda4;                 // |lambda|^4
+    bool stable = false;                     // every Re lambda <= 0
 };
 
 // What every contact state is built from: the system, its drives and contacts, and the drive
@@ -57,6 +74,8 @@ public:
     ContactState build(const std::vector<char>& active) const;
     // Exact propagation of every kept mode over a step of length h.
     StepWeights weights(const ContactState& cs, double h) const;
+    // The same for cubic drives given by their Hermite end data over a step of length h.
+    CubicWeights cubic_weights(const ContactState& cs, double h) const;
     const std::vector<Signal>& signals() const { return signals_; }
     const Eigen::MatrixXd& prescribed_gap_shapes() const { return ap_shape_; }  // contacts x drives
 

@@ -98,6 +98,7 @@ void SpringElement::reset(double t0) {
     const Eigen::Index m = seat_dof_count();
     if (next_x_.size() != m) next_x_ = next_v_ = Eigen::VectorXd::Zero(m);
     stepper_->start(t0, installed() + next_x_, next_v_);
+    outputs_changed();
 }
 
 void SpringElement::set_seat_motion(const Eigen::VectorXd& x, const Eigen::VectorXd& v) {
@@ -115,19 +116,31 @@ void SpringElement::do_step(double t, double h) {
     if (!(std::abs(t - now) <= 1e-9 * std::max({1.0, std::abs(now), h})))
         throw InvalidParameter("step start", "must equal the element's time " + std::to_string(now) + " s (got " +
                                                  std::to_string(t) + " s)");
-    stepper_->step(h, installed() + next_x_, next_v_);
+    x_abs_ = next_x_;
+    if (top_uz_ >= 0) x_abs_(top_uz_) -= preload_;  // installed() + next_x_, without a temporary
+    stepper_->step(h, x_abs_, next_v_);
+    outputs_changed();
 }
 
-Eigen::VectorXd SpringElement::seat_forces() { return -stepper_->reactions(); }
+const Eigen::VectorXd& SpringElement::seat_forces() {
+    if (!forces_valid_) forces_ = -stepper_->reactions_now(), forces_valid_ = true;
+    return forces_;
+}
 
-Eigen::MatrixXd SpringElement::stress() const {
+const Eigen::MatrixXd& SpringElement::stress() const {
+    if (stress_valid_) return stress_out_;
     const Eigen::Index P = point_count(), m = seat_dof_count();
-    Eigen::MatrixXd out(P, 7);
+    Eigen::MatrixXd& out = stress_out_;
+    out.resize(P, 7);
+    stress_valid_ = true;
     if (P == 0) return out;
-    Eigen::VectorXd s(model_.stress.cols());
+    Eigen::VectorXd& s = stress_state_;
+    s.resize(model_.stress.cols());
+    stepper_->free_displacement(q_);
     s.head(m) = stepper_->prescribed_displacement();
-    s.tail(s.size() - m) = stepper_->free_displacement();
-    const Eigen::VectorXd c = model_.stress * s;
+    s.tail(s.size() - m) = q_;
+    Eigen::VectorXd& c = stress_comp_;
+    c.noalias() = model_.stress * s;
     for (Eigen::Index p = 0; p < P; ++p) {
         const double xx = c(6 * p), yy = c(6 * p + 1), zz = c(6 * p + 2), xy = c(6 * p + 3), yz = c(6 * p + 4),
                      zx = c(6 * p + 5);
@@ -168,6 +181,7 @@ void SpringElement::set_state(const ElementState& s) {
         throw InvalidParameter("state", "next seat motion must be finite with one entry per seat DOF");
     stepper_->set_state(s.stepper);
     next_x_ = s.next_x, next_v_ = s.next_v;
+    outputs_changed();
 }
 
 // Layout: tag, m, contacts, modal count K, active flags, K (re, im), t0, h, x0, v0, x1, v1,

@@ -25,7 +25,12 @@ def add_parser(sub, spec_option, mesh_option, quiet_option) -> None:
                         "(0 = inner side); default: the model's points")
     p.add_argument("--modes", type=int, default=24, help="flexible: fixed-interface modes kept (default: 24)")
     p.add_argument("--n-masses", type=int, default=20, help="chain: number of masses (default: 20)")
-    p.add_argument("--contact", action="store_true", help="chain: coil contact between neighbouring masses")
+    p.add_argument("--contact", action="store_true",
+                   help="coil contact: chain (neighbouring masses), flexible (coil-contact pairs between facing "
+                        "surface nodes of adjacent coils) or beam (nodes one turn apart); penalty 100 x the static "
+                        "stiffness")
+    p.add_argument("--contact-per-coil", type=int, default=12,
+                   help="flexible --contact: contact pairs per coil (default: 12)")
     p.add_argument("--damping-ratio", type=float, default=None,
                    help="modal damping ratio of the constrained modes (default: the spring's)")
     p.add_argument("--preload-deflection", type=float, default=0.0,
@@ -57,15 +62,18 @@ def build_reduced_model(args):
 
     spec = resolve_spec(args.spec)
     if args.model == "beam":
-        raise InvalidParameterError("--model: the beam FMU (beam reduced by Craig-Bampton) is not available yet; "
-                                    "use chain or flexible")
+        from coilspring.models import registry
+        from coilspring.models.beam import BeamModel
+
+        if args.points:
+            raise InvalidParameterError("--points: the beam model has no section stresses (its FMU gives forces only)")
+        beam = BeamModel(spec, contact=bool(args.contact), **registry.MODELS["beam"].settings[args.mesh])
+        return ReducedModelFile.from_beam(beam, damping_ratio=args.damping_ratio)
     if args.model == "chain":
         from coilspring.models.chain import ChainModel
 
         chain = ChainModel(spec, n_masses=args.n_masses, contact=bool(args.contact), damping_ratio=args.damping_ratio)
         return ReducedModelFile.from_chain(chain)
-    if args.contact:
-        raise InvalidParameterError("--contact: coil contact is offered for the chain FMU only")
     from coilspring.models import registry
     from coilspring.models.flexible import FlexibleModel
     from coilspring.models.solid import SolidModel
@@ -75,7 +83,13 @@ def build_reduced_model(args):
     solid = SolidModel(spec, **registry.MODELS["solid"].settings[args.mesh])
     points = _points(args.points) if args.points else None
     flex = FlexibleModel(solid, fmax=0.0, mode_count=args.modes, points=points, modal_ratio=args.damping_ratio)
-    return ReducedModelFile.from_flexible(flex)
+    contacts = ()
+    if args.contact:
+        if args.contact_per_coil < 1:
+            raise InvalidParameterError(f"--contact-per-coil: must be >= 1, got {args.contact_per_coil}")
+        contacts = flex.contact_elements(flex.contact_pairs(per_coil=args.contact_per_coil),
+                                         100.0 * flex.static_stiffness())
+    return ReducedModelFile.from_flexible(flex, contacts=contacts)
 
 
 def export_fmu(args) -> int:

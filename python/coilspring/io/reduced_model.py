@@ -5,7 +5,7 @@ This module reads and writes the format itself (numpy + zlib, independent of the
 and writer, so that each checks the other), builds the file's content from a chain or a
 flexible model, and opens a :class:`coilspring._core.SpringElement` on it.
 
-    rm = ReducedModelFile.from_chain(chain)          # or .from_flexible(flex, contacts=...)
+    rm = ReducedModelFile.from_chain(chain)          # or .from_flexible(flex, contacts=...), .from_beam(beam)
     rm.write("spring.csrm"); ReducedModelFile.read("spring.csrm")
     element = rm.element()                           # C++ SpringElement
 """
@@ -87,6 +87,25 @@ class ReducedModelFile:
         return cls(kind="flexible", blocks=blocks, seat_dofs=seat, contacts=cts, point_names=list(flex.point_names),
                    stress=np.array(flex.point_stress_modes),
                    description=f"FlexibleModel: {len(flex.frequencies)} modes, {len(flex.point_names)} stress points")
+
+    @classmethod
+    def from_beam(cls, beam, cutoff_frequency: float = 1000.0, damping_ratio=None) -> "ReducedModelFile":
+        """The beam model reduced by Craig-Bampton (``BeamModel.reduced_system``, the one its
+        simulate() integrates): the 12 seat-master DOFs as seat DOFs, the fixed-interface modes
+        below ``cutoff_frequency`` as free DOFs, its coil contacts when the beam has
+        ``contact=True``. The beam has no section stresses: forces only, no stress points."""
+        system, cb = beam.reduced_system(cutoff_frequency, damping_ratio)
+        blocks = {b: np.array(getattr(system, b)) for b in BLOCKS}
+        cts = []
+        if beam.contact:
+            basis, nb = np.asarray(cb.basis), len(SEAT_DOFS)
+            k_n = beam.contact_stiffness or 100.0 * beam.static_stiffness()
+            for c in beam.contacts():
+                a = basis.T @ np.asarray(c.gradient)
+                cts.append((float(c.gap0), a[nb:], a[:nb], float(k_n)))
+        return cls(kind="beam", blocks=blocks, seat_dofs=list(SEAT_DOFS), contacts=cts,
+                   description=f"{beam!r} reduced by Craig-Bampton: {len(cb.frequencies_hz)} modes below "
+                               f"{cutoff_frequency:g} Hz, {len(cts)} coil contacts")
 
     # ------------------------------------------------------------------ file
     def to_bytes(self) -> bytes:

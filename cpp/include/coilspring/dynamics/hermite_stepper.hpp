@@ -47,7 +47,9 @@ public:
     const Eigen::VectorXd& prescribed_velocity() const;
     // R_p at the current time: what the seats apply to the structure (dynamics.hpp).
     Eigen::VectorXd reactions();
+    const Eigen::VectorXd& reactions_now();  // the same into a buffer kept by the stepper
     Eigen::VectorXd free_displacement() const;
+    void free_displacement(Eigen::VectorXd& q) const;  // without allocating when q has the size
     Eigen::VectorXd free_velocity() const;
     const std::vector<char>& active_contacts() const;
     long contact_events() const;         // since start()

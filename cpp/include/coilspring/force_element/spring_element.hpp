@@ -56,9 +56,10 @@ public:
     double time() const { return stepper_->time(); }
 
     // Force (moment) on each seat DOF's body [N, N m]: minus the reaction the seat applies.
-    Eigen::VectorXd seat_forces();
-    // points x 7: von Mises, then xx, yy, zz, xy, yz, zx [Pa].
-    Eigen::MatrixXd stress() const;
+    // Computed once per step, when first asked (the reference stays valid until the next step).
+    const Eigen::VectorXd& seat_forces();
+    // points x 7: von Mises, then xx, yy, zz, xy, yz, zx [Pa]; computed once per step when asked.
+    const Eigen::MatrixXd& stress() const;
     int closed_contacts() const;
     long contact_events() const { return stepper_->contact_events(); }
     // d(seat_forces) / d(seat displacement) in static equilibrium at the current contact state:
@@ -81,6 +82,14 @@ private:
     int top_uz_ = -1;
     double preload_ = 0.0;
     Eigen::VectorXd next_x_, next_v_;
+    // Per-step work buffers and the outputs computed at most once per step (no allocation in
+    // the stepping loop after the first step).
+    void outputs_changed() { forces_valid_ = stress_valid_ = false; }
+    Eigen::VectorXd x_abs_, forces_;
+    mutable Eigen::VectorXd stress_state_, q_, stress_comp_;
+    mutable Eigen::MatrixXd stress_out_;
+    bool forces_valid_ = false;
+    mutable bool stress_valid_ = false;
 };
 
 }  // namespace coilspring

@@ -1,0 +1,200 @@
+// ExactIntegrator::step_cubic (exact_integrator.hpp): the caller's step of the force element,
+// whose drives are cubics given by their Hermite end data. The cubic is known in closed form,
+// so the drives are not sampled and its interpolant needs no check; the exact propagation of
+// each contact state over the step (or over a resolving substep) is one cached CubicWeights
+// (modal_states.hpp), z1 = e^{lambda h} z0 + constant + data . (x0, v0, x1, v1). A substep over
+// which a contact changes side (end signs, or the Hermite cubic of its gap dipping across) is
+// handed to the general advance(), which locates the events on the exact solution.
+#include <cmath>
+#include <complex>
+#include <vector>
+
+#include "dynamics/exact_integrator.hpp"
+
+namespace coilspring::detail {
+
+const CubicWeights& ExactIntegrator::cubic_for(ContactState& cs, double h, int substeps) {
+    if (cs.cubic_h != h) cs.cubic_steps.clear(), cs.cubic_h = h;
+    auto it = cs.cubic_steps.find(substeps);
+    if (it == cs.cubic_steps.end()) {
+        ++stats_.jacobian_evaluations;
+        it = cs.cubic_steps.emplace(substeps, modal_.cubic_weights(cs, h / substeps)).first;
+    }
+    return it->second;
+}
+
+bool ExactIntegrator::step_clear(double h) {
+    ContactState& cs = *cs_;
+    const Eigen::Index K = z_.size(), ns = static_cast<Eigen::Index>(signals_.size());
+    if (cs.gap_abs.rows() != nc_) {
+        cs.gap_abs.resize(nc_, K);
+        for (int c = 0; c < nc_; ++c)
+            for (Eigen::Index j = 0; j < K; ++j)
+                cs.gap_abs(c, j) = std::hypot(cs.gaps(2 * c, 2 * j), cs.gaps(2 * c, 2 * j + 1));
+        cs.inv_lambda = cs.lambda.cwiseInverse();
+        cs.lambda4 = cs.lambda.cwiseAbs2().cwiseAbs2();
+        cs.stable = (cs.lambda.real().array() <= 0.0).all();
+    }
+    if (!cs.stable) return false;  // the bound below needs |e^{lambda t}| <= 1
+    // Derivatives at the step's start of each drive's cubic, d^q p_d / dt^q (q = 0..3).
+    double D[4][64];
+    std::vector<double> heap;
+    double* Dq[4];
+    if (nd_ > 64) heap.resize(4 * nd_);
+    for (int q = 0; q < 4; ++q) Dq[q] = nd_ > 64 ? heap.data() + q * nd_ : D[q];
+    char moving[64];
+    std::vector<char> moving_heap;
+    char* mv = moving;
+    if (nd_ > 64) moving_heap.resize(nd_), mv = moving_heap.data();
+    for (int d = 0; d < nd_; ++d) {
+        Dq[0][d] = cubic_(0, d), Dq[1][d] = cubic_(1, d) / h, Dq[2][d] = 2.0 * cubic_(2, d) / (h * h);
+        Dq[3][d] = 6.0 * cubic_(3, d) / (h * h * h);
+        mv[d] = Dq[0][d] != 0.0 || Dq[1][d] != 0.0 || Dq[2][d] != 0.0 || Dq[3][d] != 0.0;  // at rest at 0: no forcing
+    }
+    // Per mode z' = lambda z + f(t) with f a cubic in t: z = z_p + e^{lambda t} (z(0) - z_p(0)),
+    // z_p = -(f / lambda + f' / lambda^2 + f'' / lambda^3 + f''' / lambda^4) a cubic, so
+    // |z''''(t)| <= |lambda|^4 |z(0) - z_p(0)|: the free vibration that the step starts with.
+    Eigen::VectorXd& B = u_;   // free here: the per-mode bound of |z''''|
+    B.resize(K);
+    for (Eigen::Index j = 0; j < K; ++j) {
+        std::complex<double> f[4] = {cs.g0(j), 0.0, 0.0, 0.0};
+        for (Eigen::Index s = 0; s < ns; ++s) {
+            const int d = signals_[s].drive, o = signals_[s].order;
+            if (!mv[d]) continue;
+            const std::complex<double> g = cs.G(j, s);
+            for (int k = 0; k + o < 4; ++k) f[k] += g * Dq[k + o][d];
+        }
+        const std::complex<double> il = cs.inv_lambda(j);
+        const std::complex<double> zp = -il * (f[0] + il * (f[1] + il * (f[2] + il * f[3])));
+        B(j) = cs.lambda4(j) * std::sqrt(std::norm(z_(j) - zp));
+    }
+    const double factor = h * h * h * h / 384.0;
+    for (int c = 0; c < nc_; ++c) {
+        if (across(c, gaps_end_(2 * c))) return false;
+        const HermiteGap p = hermite_gap(c, h);
+        // The cubic's minimum on [0, 1]: at an end or where p' = 0.
+        double low = std::min(p.g0, p.g1);
+        const double A = 6.0 * p.g0 + 3.0 * p.d0 - 6.0 * p.g1 + 3.0 * p.d1,
+                     Bq = -6.0 * p.g0 - 4.0 * p.d0 + 6.0 * p.g1 - 2.0 * p.d1, C = p.d0;
+        const auto consider = [&](double x) {
+            if (x > 0.0 && x < 1.0) low = std::min(low, p(x));
+        };
+        if (A != 0.0) {
+            const double disc = Bq * Bq - 4.0 * A * C;
+            if (disc >= 0.0) {
+                const double r = std::sqrt(disc);
+                consider((-Bq - r) / (2.0 * A)), consider((-Bq + r) / (2.0 * A));
+            }
+        } else if (Bq != 0.0) {
+            consider(-C / Bq);
+        }
+        const double error = factor * cs.gap_abs.row(c).dot(B);
+        const double scale = std::abs(p.g0) + std::abs(p.g1) + std::abs(p.d0) + std::abs(p.d1);
+        if (!(low > error + 1e-12 * scale)) return false;
+    }
+    return true;
+}
+
+// z1 = e^{lambda h} z_ + constant + data . (x_a, v_a, x_b, v_b) per drive (drives at rest at zero
+// add nothing), by hand: data is complex, the Hermite data real.
+void ExactIntegrator::propagate_cubic(const CubicWeights& w, const std::vector<MotionSample>& a,
+                                      const std::vector<MotionSample>& b, Eigen::VectorXcd& z1) const {
+    const Eigen::Index K = z_.size();
+    z1.resize(K);
+    z1 = w.decay.cwiseProduct(z_) + w.constant;
+    double* out = reinterpret_cast<double*>(z1.data());
+    const double* W = reinterpret_cast<const double*>(w.data.data());
+    for (int d = 0; d < nd_; ++d) {
+        const double u[4] = {a[d].value, a[d].velocity, b[d].value, b[d].velocity};
+        if (u[0] == 0.0 && u[1] == 0.0 && u[2] == 0.0 && u[3] == 0.0) continue;
+        for (int k = 0; k < 4; ++k) {
+            const double* col = W + 2 * K * (4 * d + k);
+            for (Eigen::Index j = 0; j < 2 * K; ++j) out[j] += col[j] * u[k];
+        }
+    }
+}
+
+void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
+                                 const Eigen::VectorXd& x1, const Eigen::VectorXd& v1) {
+    motion_changed();
+    // p_d(sigma) = c0 + c1 sigma + c2 sigma^2 + c3 sigma^3 with sigma = (t - t0) / h.
+    cubic_.resize(4, nd_);
+    for (int d = 0; d < nd_; ++d) {
+        const double a = x0(d), b = h * v0(d), e = x1(d), f = h * v1(d);
+        cubic_(0, d) = a, cubic_(1, d) = b, cubic_(2, d) = -3.0 * a - 2.0 * b + 3.0 * e - f;
+        cubic_(3, d) = 2.0 * a + b - 2.0 * e + f;
+    }
+    const auto sample = [&](double sigma, std::vector<MotionSample>& out) {
+        for (int d = 0; d < nd_; ++d) {
+            const double c1 = cubic_(1, d), c2 = cubic_(2, d), c3 = cubic_(3, d);
+            out[d].value = cubic_(0, d) + sigma * (c1 + sigma * (c2 + sigma * c3));
+            out[d].velocity = (c1 + sigma * (2.0 * c2 + 3.0 * sigma * c3)) / h;
+            out[d].acceleration = (2.0 * c2 + 6.0 * sigma * c3) / (h * h);
+        }
+    };
+    std::vector<MotionSample>&start = cubic_start_, &end = cubic_end_;
+    start.resize(nd_), end.resize(nd_);
+    sample(0.0, start);
+    if (nc_) gap_values(z_, start, gaps_start_);
+    int substeps = nc_ ? resolving(h) : 1;
+    if (substeps > 1) {
+        // One step over the whole of h when the gap bound shows that no contact can change side.
+        sample(1.0, end);
+        const CubicWeights& w = cubic_for(*cs_, h, 1);
+        Eigen::VectorXcd& z1 = z_end_;
+        propagate_cubic(w, start, end, z1);
+        gap_values(z1, end, gaps_end_);
+        if (step_clear(h)) {
+            ++stats_.steps;
+            stats_.last_step = h;
+            z_.swap(z1), gaps_start_.swap(gaps_end_);
+            sample(1.0, cached_motion_);
+            cached_t_ = t0 + h;
+            return;
+        }
+    }
+    for (int i = 0; i < substeps;) {
+        const double sigma_a = static_cast<double>(i) / substeps;
+        const double sigma_b = i + 1 == substeps ? 1.0 : static_cast<double>(i + 1) / substeps;
+        sample(sigma_b, end);
+        const CubicWeights& w = cubic_for(*cs_, h, substeps);
+        Eigen::VectorXcd& z1 = z_end_;
+        propagate_cubic(w, start, end, z1);
+        ++stats_.steps;
+        stats_.last_step = h / substeps;
+        if (nc_ == 0) {
+            z_.swap(z1), start.swap(end), ++i;
+            continue;
+        }
+        gap_values(z1, end, gaps_end_);
+        bool changes = false;
+        for (int c = 0; c < nc_ && !changes; ++c)
+            changes = across(c, gaps_end_(2 * c)) || hermite_dips(c, h / substeps);
+        if (!changes) {
+            z_.swap(z1), gaps_start_.swap(gaps_end_), start.swap(end), ++i;
+            continue;
+        }
+        // A contact changes side in this substep: the general path (drives sampled from their
+        // Hermite segments, the same cubic), events located on the exact solution.
+        double worst = 0.0;
+        motion_changed();
+        cubic_drives_ = true;
+        try {
+            advance(t0 + h * sigma_a, i + 1 == substeps ? t0 + h : t0 + h * sigma_b, false, 0, worst);
+        } catch (...) {
+            cubic_drives_ = false;
+            throw;
+        }
+        cubic_drives_ = false;
+        sample(sigma_b, start);
+        ++i;
+        // A stiffer contact state needs finer substeps: the grid refines by a power of two,
+        // so the substep end reached is a point of the finer grid.
+        if (const int finer = resolving(h); finer > substeps) i *= finer / substeps, substeps = finer;
+    }
+    // The motion at the step's end, for reactions() and the next step's gaps.
+    sample(1.0, cached_motion_);
+    cached_t_ = t0 + h;
+}
+
+}  // namespace coilspring::detail
