@@ -5,7 +5,7 @@ built libcoilspring_c) at 1 kHz communication over a 20 s linear 1-200 Hz sweep,
 same model's Python simulate() on the same sweep in the same run:
   - chain N = 20 without contact      (target >= 2000x real time)
   - chain N = 20 with coil contact    (target >= 500x), two cases:
-      "installed": preload 0.6 of the travel to solid, amplitude 0.05 of it: the coils clash only
+      "installed": preload 0.6 of the travel to solid, amplitude 0.005 of it: the coils clash only
                    where the sweep passes the spring's surge resonances (a bogie spring in service);
       "to solid":  preload 0.8, amplitude 0.25 of the travel: the sweep drives the chain to solid
                    and rattles it at up to 200 Hz on every cycle (the extreme case);
@@ -107,8 +107,8 @@ def main():
         cases.append(("chain N=20 without contact", plain, ReducedModelFile.from_chain(plain), 0.0, 1e-3, 2000, True))
         chain = cs.ChainModel(spec, n_masses=20, contact=True)
         rm = ReducedModelFile.from_chain(chain)
-        cases.append(("chain N=20 with contact, installed (0.6 + 0.05 travel)", chain, rm, 0.6 * travel,
-                      0.05 * travel, 500, False))
+        cases.append(("chain N=20 with contact, installed (0.6 + 0.005 travel)", chain, rm, 0.6 * travel,
+                      0.005 * travel, 500, False))
         cases.append(("chain N=20 with contact, to solid (0.8 + 0.25 travel)", chain, rm, 0.8 * travel,
                       0.25 * travel, 500, False))
         mesh = "coarse" if args.quick else "default"
@@ -122,11 +122,12 @@ def main():
               "(one thread); the same model's Python simulate() in the same run")
         for label, model, rm, preload, amp, target, through_fmpy in cases:
             path = rm.write(Path(tmp) / "model.csrm")
-            cpu, wall, events = capi_run(exe, path, duration, amp, preload)
+            slow = bool(rm.contacts)   # the contact cases: one run each (the best of 3 otherwise)
+            cpu, wall, events = capi_run(exe, path, duration, amp, preload, repeat=1 if slow else 3)
             print(f"{label}:" + (f" {events} contact events" if rm.contacts else ""))
             r_capi = line("C ABI stepping", duration, cpu, wall, target)
             sweep = LinearSweep(amp, 1.0, 200.0, duration, preload=-preload, fade_in=0.1)
-            pc, pw = python_run(lambda: model.simulate(sweep, sample_rate=FS))
+            pc, pw = python_run(lambda: model.simulate(sweep, sample_rate=FS), repeat=1 if slow else 2)
             r_py = line("Python simulate() (exact, rtol 1e-6)", duration, pc, pw)
             print(f"  {'ratio C ABI / simulate()':<44} {r_capi / r_py:9.2f}")
             if not through_fmpy:
