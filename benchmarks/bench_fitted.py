@@ -86,8 +86,8 @@ def main():
         full = ReducedModelFile.from_flexible(flex)  # without its stress points: the fitted element's job
         cb = ReducedModelFile(kind=full.kind, blocks=full.blocks, seat_dofs=full.seat_dofs, description=full.description)
         cb_path, fit_path = cb.write(Path(tmp) / "cb.csrm"), ReducedModelFile.from_fitted(fitted).write(Path(tmp) / "fit.csrm")
-        cb_cpu, _ = capi_run(exe, cb_path, capi_duration, amplitude, 0.0, repeat=args.repeat)
-        fit_cpu, _ = capi_run(exe, fit_path, capi_duration, amplitude, 0.0, repeat=args.repeat)
+        cb_cpu, _, _ = capi_run(exe, cb_path, capi_duration, amplitude, 0.0, repeat=args.repeat)
+        fit_cpu, _, _ = capi_run(exe, fit_path, capi_duration, amplitude, 0.0, repeat=args.repeat)
     n = int(round(capi_duration * CAPI_RATE))
     print(f"(a) one step through the C ABI ({CAPI_RATE:g} Hz, {capi_duration:g} s sweep, {n} steps; CPU time, "
           f"best of {args.repeat}):")
