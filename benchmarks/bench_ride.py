@@ -7,7 +7,12 @@ time, chain springs (20 masses, coil contact) >= 200 x. Peer measured in the sam
 same ride with massless linear springs. Set-up (model build, assembly) is timed apart from
 the integration (the engine's simulate call, its eigen decompositions included).
 
-    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_ride.py [--duration 60] [--models chain,flexible]
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_ride.py [--duration 60] [--models chain,flexible] [--step-by-step]
+
+Each ride is timed in wall-clock and in CPU time of the process (the figure to read on a shared,
+loaded machine); the ratio to real time uses the wall time as the target asks, the CPU ratio is
+printed beside it. --step-by-step also times the exact integrator stepping one step at a time
+(block_steps=False: the same steps, the path before the block propagation) as a peer.
 """
 import os
 
@@ -28,6 +33,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--models", default="linear,chain,flexible")
+    ap.add_argument("--step-by-step", action="store_true", help="also time the step-by-step path")
     args = ap.parse_args()
     spec = cs.presets.paper()
     cfg = RideConfig()
@@ -39,14 +45,20 @@ def main():
         t0 = time.perf_counter()
         bogie = Bogie(cfg.vehicle, spring_blocks(model, spec, cfg))
         setup = time.perf_counter() - t0
-        ride = simulate_ride(bogie, profile, speed, args.duration, sample_rate=cfg.ride.sample_rate, rtol=cfg.ride.rtol)
-        ratio = args.duration / ride.wall_seconds
-        target = TARGETS.get(model)
-        verdict = "" if target is None else (f"target >= {target:g} x: " + ("met" if ratio >= target else "NOT met"))
-        print(f"{model:9s} free DOFs {bogie.free_count:4d}, contacts {len(bogie.contacts):4d}, outputs "
-              f"{len(bogie.probes):4d}; set-up {setup:6.2f} s; {args.duration:g} s ride in {ride.wall_seconds:7.2f} s "
-              f"= {ratio:7.1f} x real time ({ride.stats['steps']} steps, {len(ride.events)} contact events) {verdict}",
-              flush=True)
+        for block in (True, False) if args.step_by_step else (True,):
+            cpu0 = time.process_time()
+            ride = simulate_ride(bogie, profile, speed, args.duration, sample_rate=cfg.ride.sample_rate,
+                                 rtol=cfg.ride.rtol, block_steps=block)
+            cpu = time.process_time() - cpu0
+            ratio = args.duration / ride.wall_seconds
+            target = TARGETS.get(model) if block else None
+            verdict = "" if target is None else (f"target >= {target:g} x: " + ("met" if ratio >= target else "NOT met"))
+            label = model if block else f"{model}/step"
+            print(f"{label:13s} free DOFs {bogie.free_count:4d}, contacts {len(bogie.contacts):4d}, outputs "
+                  f"{len(bogie.probes):4d}; set-up {setup:6.2f} s; {args.duration:g} s ride in {ride.wall_seconds:7.2f} s "
+                  f"wall = {ratio:7.1f} x real time, {cpu:7.2f} s CPU = {args.duration / max(cpu, 1e-9):7.1f} x "
+                  f"({ride.stats['steps']} steps, {ride.stats['contact_states']} contact states, "
+                  f"{len(ride.events)} contact events) {verdict}", flush=True)
 
 
 if __name__ == "__main__":

@@ -33,9 +33,6 @@ namespace coilspring::detail {
 namespace {
 
 using cplx = std::complex<double>;
-// Largest h |lambda| of a step with contacts: 4 steps per period of the fastest mode, so that a
-// gap cannot cross zero and come back within a step unseen by the Hermite check.
-constexpr double kResolvedPhase = 1.5707963267948966;  // pi / 2
 
 // Chebyshev-Lobatto nodes on [0, 1], node values -> monomial coefficients in sigma = r / h, and
 // the check point where the node polynomial prod (sigma - node) is largest.
@@ -478,11 +475,21 @@ SimulationOutput ExactIntegrator::run() {
     record(0, out);
     report_progress(options_.progress, 0.0, "simulate");
     const Eigen::Index progress_every = std::max<Eigen::Index>(1, samples / 100);
-    for (Eigen::Index k = 0; k + 1 < samples; ++k) {
-        interval(out.t(k), out.t(k + 1), dt);
-        record(k + 1, out);
-        if ((k + 1) % progress_every == 0)
-            report_progress(options_.progress, static_cast<double>(k + 1) / (samples - 1), "simulate");
+    Eigen::Index next_progress = progress_every;
+    for (Eigen::Index k = 0; k + 1 < samples;) {
+        // Runs of grid steps in one contact state in blocks (the same steps, by matrix products);
+        // the step-by-step path where the block stops.
+        Eigen::Index done = options_.block_steps ? run_block(k, dt, out) : 0;
+        if (done == 0) {
+            interval(out.t(k), out.t(k + 1), dt);
+            record(k + 1, out);
+            done = 1;
+        }
+        k += done;
+        if (k >= next_progress) {
+            report_progress(options_.progress, static_cast<double>(k) / (samples - 1), "simulate");
+            next_progress = (k / progress_every + 1) * progress_every;
+        }
     }
     report_progress(options_.progress, 1.0, "simulate");
     out.events = std::move(events_);

@@ -12,6 +12,10 @@
 
 namespace coilspring::detail {
 
+// Largest h |lambda| of a step with contacts: 4 steps per period of the fastest mode, so that a
+// gap cannot cross zero and come back within a step unseen by the Hermite check.
+constexpr double kResolvedPhase = 1.5707963267948966;  // pi / 2
+
 // One step's interpolant of the signals.
 struct StepForcing {
     double t0 = 0.0, h = 0.0;
@@ -88,6 +92,29 @@ private:
     void switch_state(double t_event);
     void record(Eigen::Index k, SimulationOutput& out);
     bool is_breakpoint(double t) const { return std::binary_search(breakpoints_.begin(), breakpoints_.end(), t); }
+    // Grid steps in blocks (exact_blocks.cpp): from sample k, up to block_intervals_ output
+    // intervals propagated together (matrix products) while no contact can change side; the
+    // interval where one might, or where the drive needs a finer step, is left to interval().
+    // Returns the intervals done and recorded (0: none).
+    Eigen::Index run_block(Eigen::Index k, double dt, SimulationOutput& out);
+    void record_block(Eigen::Index k, Eigen::Index intervals, int substeps, SimulationOutput& out);
+    void watch_contacts(Eigen::Index steps);
+    struct Block {
+        Eigen::MatrixXd coeff;       // signal coefficients x steps
+        Eigen::MatrixXd ends;        // 3 drives x steps: s, s', s'' at each step end
+        Eigen::VectorXd h;           // steps: length
+        Eigen::MatrixXd forcing;     // 2 kept x steps: W coeff as interleaved (re, im)
+        Eigen::MatrixXcd z;          // kept x steps: state at each step end
+        Eigen::MatrixXd gaps;        // 2 contacts x steps: gap and rate at each step end
+        Eigen::MatrixXd samples, reactions;
+        std::map<const ContactState*, Eigen::MatrixXd> reaction_rows;  // m x 2 kept: Re(Rz z) on reals
+        std::map<const ContactState*, Eigen::MatrixXd> gap_moduli;     // contacts x kept: |gap row of mode j|
+        std::map<const ContactState*, Eigen::MatrixXd> forcing_moduli; // kept x signals: |G|
+        std::vector<int> watched;    // contacts that may change side in the block
+        Eigen::MatrixXd watched_rows; // their gap and rate rows
+        Eigen::VectorXd deviation;   // kept: bound on |z_j(t) - z_j(block start)| over the block
+    } block_;
+    Eigen::Index block_intervals_ = 8;       // current block length (adapts to how often events come)
 
     const PartitionedSystem& sys_;
     const std::vector<Drive>& drives_;

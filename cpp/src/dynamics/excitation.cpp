@@ -135,6 +135,10 @@ SampledExcitation::SampledExcitation(Eigen::VectorXd t, Eigen::VectorXd s) : t_(
     if (t_(0) != 0.0) throw InvalidParameter("t", "must start at 0 s");
     for (Eigen::Index i = 1; i < n; ++i)
         if (!(t_(i) > t_(i - 1))) throw InvalidParameter("t", "must increase strictly");
+    const double step = t_(n - 1) / static_cast<double>(n - 1);
+    uniform_step_ = step;
+    for (Eigen::Index i = 1; i < n && uniform_step_ > 0.0; ++i)
+        if (std::abs(t_(i) - static_cast<double>(i) * step) > 1e-6 * step) uniform_step_ = 0.0;
     // Natural cubic spline: tridiagonal system for the knot curvatures (Thomas algorithm).
     curvature_ = Eigen::VectorXd::Zero(n);
     Eigen::VectorXd diag(n), upper(n), rhs(n);
@@ -159,7 +163,16 @@ SampledExcitation::SampledExcitation(Eigen::VectorXd t, Eigen::VectorXd s) : t_(
 MotionSample SampledExcitation::at(double t) const {
     const Eigen::Index n = t_.size();
     const double* begin = t_.data();
-    Eigen::Index i = std::upper_bound(begin, begin + n, t) - begin - 1;
+    Eigen::Index i;
+    if (uniform_step_ > 0.0 && t >= 0.0 && t < t_(n - 1)) {
+        // The knot interval from the grid, then corrected to the last knot <= t: the same
+        // interval as the binary search below, without it (a ride's profile has 1e5-1e6 knots).
+        i = std::min<Eigen::Index>(static_cast<Eigen::Index>(t / uniform_step_), n - 2);
+        while (i > 0 && t_(i) > t) --i;
+        while (i + 1 < n && t_(i + 1) <= t) ++i;
+    } else {
+        i = std::upper_bound(begin, begin + n, t) - begin - 1;
+    }
     i = std::clamp<Eigen::Index>(i, 0, n - 2);
     const double h = t_(i + 1) - t_(i);
     const double a = (t_(i + 1) - t) / h, b = (t - t_(i)) / h;

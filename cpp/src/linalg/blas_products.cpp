@@ -141,4 +141,6 @@ void subtract_a_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstR
     gemm_by_rows(A, B, -1.0, 1.0, C);
 }
 
+void multiply(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B) { gemm(false, A, B, 1.0, 0.0, C); }
+
 }  // namespace coilspring::blas

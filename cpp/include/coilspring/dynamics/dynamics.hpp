@@ -120,6 +120,7 @@ public:
 
 private:
     Eigen::VectorXd t_, s_, curvature_;  // curvature = s'' at the knots
+    double uniform_step_ = 0.0;          // > 0: knots at i * step (to round-off): direct lookup
 };
 
 // One drive: x_p += shape * s(t).
@@ -160,6 +161,9 @@ struct SimulationOptions {
     // x_p'(0), contacts included, so that a preloaded sweep starts without a jolt.
     Eigen::VectorXd initial_displacement, initial_velocity;
     bool store_states = false;     // q and q' at every sample
+    // Method::exact: grid steps in one contact state are propagated in blocks by matrix products
+    // (the same steps and event checks, results equal to round-off); false: one step at a time.
+    bool block_steps = true;
     ProgressCallback progress;     // fraction of simulated time, stage "simulate"
 };
 

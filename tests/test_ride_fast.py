@@ -1,0 +1,71 @@
+"""The fast ride (issue 17, section 6): the exact integrator's block propagation of grid steps
+gives the step-by-step path's results, for linear, chain (coil contacts closing and opening in
+the ride) and flexible springs.
+
+Tolerances. Both paths take the same steps with the same interpolants; they differ only in the
+order of the floating-point sums (matrix products instead of matrix-vector products), so the
+outputs agree to round-off amplified by the modal basis (condition < 1e8, modal_states.cpp):
+we require 1e-3 x rtol x the output's range, a thousandth of the integrator's own error budget.
+"""
+import numpy as np
+import pytest
+
+import coilspring as cs
+from coilspring.vehicle import Bogie, TrackSpec, VehicleParameters, chain_block, linear_block, ride_profile, simulate_ride
+
+SPEC = cs.presets.paper()
+V = 160 / 3.6
+RTOL = 1e-5
+
+
+def _rides(bogie, duration, seed=1, **kw):
+    prof = ride_profile(TrackSpec("german-low", seed=seed), V, duration, bogie.params.half_wheelbase)
+    block = simulate_ride(bogie, prof, V, duration, sample_rate=2000.0, rtol=RTOL, **kw)
+    step = simulate_ride(bogie, prof, V, duration, sample_rate=2000.0, rtol=RTOL, block_steps=False, **kw)
+    return block, step
+
+
+def _assert_close(a, b, factor):
+    for name, x in a.values.items():
+        y = b.values[name]
+        scale = max(np.ptp(y), 1e-300)
+        err = np.max(np.abs(x - y))
+        assert err <= factor * RTOL * scale, (name, err / (RTOL * scale))
+
+
+def test_block_steps_equal_step_by_step_linear_springs():
+    bog = Bogie(VehicleParameters(), [linear_block(SPEC) for _ in range(8)])
+    block, step = _rides(bog, 2.0)
+    assert block.stats["steps"] == step.stats["steps"]
+    _assert_close(block, step, 1e-3)
+
+
+@pytest.fixture(scope="module")
+def chattering():
+    """A heavy car body on chain springs: the end coils' contacts close and open in the ride."""
+    p = VehicleParameters(car_body_mass=80000.0)
+    return Bogie(p, [chain_block(SPEC, n_masses=8, contact=True) for _ in range(8)])
+
+
+def test_block_steps_equal_step_by_step_with_chattering_contacts(chattering):
+    block, step = _rides(chattering, 0.38)
+    closing = sum(1 for e in step.events if e[2])
+    opening = len(step.events) - closing
+    assert closing >= 5 and opening >= 5, (closing, opening)
+    assert len(block.events) == len(step.events)
+    assert [e[1:] for e in block.events] == [e[1:] for e in step.events]
+    t_block = np.array([e[0] for e in block.events])
+    t_step = np.array([e[0] for e in step.events])
+    assert np.max(np.abs(t_block - t_step)) < 1e-9
+    _assert_close(block, step, 1e-3)
+
+
+def test_block_steps_equal_step_by_step_flexible_springs():
+    from coilspring.vehicle import flexible_block
+
+    solid = cs.SolidModel(SPEC, mesh=dict(section_divisions=6, segments_per_coil=16))
+    flex = cs.FlexibleModel(solid, fmax=300.0)
+    bog = Bogie(VehicleParameters(), [flexible_block(flex) for _ in range(8)])
+    block, step = _rides(bog, 0.5)
+    assert block.stats["steps"] == step.stats["steps"]
+    _assert_close(block, step, 1e-3)
