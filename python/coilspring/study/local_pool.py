@@ -30,9 +30,20 @@ from typing import Callable, Optional
 from coilspring.study.evaluate import THREAD_VARIABLES, evaluate_variant
 
 
+#: glibc malloc in the workers: keep freed memory in the process. A variant builds and frees
+#: matrices of 10-100 MB; by default glibc hands such blocks back to the kernel (mmap/munmap,
+#: trim) and the next variant faults them in again, zeroed page by page: 15-20 % of a coarse
+#: flexible variant here, and memory traffic that two workers on two cores contend for. A
+#: worker's peak memory is unchanged (the largest variant's). The caller's own settings win.
+ALLOCATOR_VARIABLES = {"MALLOC_MMAP_THRESHOLD_": str(1 << 32), "MALLOC_TRIM_THRESHOLD_": str(1 << 34),
+                       "MALLOC_TOP_PAD_": str(1 << 28)}
+
+
 def worker_environment() -> dict:
     env = dict(os.environ)
     env.update({v: "1" for v in THREAD_VARIABLES})
+    for name, value in ALLOCATOR_VARIABLES.items():
+        env.setdefault(name, value)
     env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
     return env
 
