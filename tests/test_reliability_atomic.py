@@ -1,6 +1,7 @@
 """Files written whole or not at all (issue 20, docs/reliability.md "Files written whole or not
 at all"): the ParaView export (C++ write_vtu) and the study's files (study.json, the variant
-records, results.csv / .parquet, sensitivities.csv, candidates.csv, index.html).
+records, results.csv / .parquet, sensitivities.csv, candidates.csv, index.html) and the ride
+report (config.json, the CSV and npz files, fatigue.json, index.html).
 
 A write is interrupted at an exact point by a file-size limit (RLIMIT_FSIZE) in a child
 process: with SIGXFSZ at its default the kernel kills the process in the middle of the write
@@ -155,3 +156,31 @@ def test_study_write_error_is_named_and_leaves_no_temporary(tmp_path):
     assert hidden_temporaries(tmp_path) == []
     rows = list(csv.DictReader((tmp_path / "results.csv").read_text().splitlines()))
     assert [int(r["variant"]) for r in rows] == [0, 1, 2]  # the old table, whole
+
+
+RIDE = """
+from coilspring import cli
+limit({limit}, kill=True)
+cli.main(["ride", "--models", "linear", "--duration", "1", "--speed", "120", "--out", "ride", "--quiet"])
+print("finished")
+"""
+
+
+# The limit is per file: the first file that outgrows it is cut. For this 1 s ride (sizes seen on
+# this machine: config.json 1.4 KB, time_linear.csv 270 KB, outputs_linear.npz 470 KB, index.html
+# 890 KB) 1 KiB cuts config.json, 300 KiB the outputs, 600 KiB index.html; written directly,
+# each was left cut off. The test does not rely on which file it catches.
+@pytest.mark.parametrize("limit", [1024, 300 * 1024, 600 * 1024])
+def test_killed_ride_report_never_leaves_a_file_that_looks_complete(tmp_path, limit):
+    r = run_child(RIDE.format(limit=limit), tmp_path)
+    assert r.returncode == -signal.SIGXFSZ, (r.returncode, r.stdout, r.stderr[-2000:])
+    folder = tmp_path / "ride"
+    for p in visible(folder):
+        if p.suffix == ".npz":
+            import numpy as np
+            with np.load(p) as data:  # a cut-off zip does not open
+                assert "t" in data.files
+        else:
+            assert_complete(p)
+    assert hidden_temporaries(folder), "the kill should have caught a write in progress"
+    assert not (folder / "index.html").exists()  # written last: only a complete report has it

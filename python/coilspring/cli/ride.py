@@ -9,6 +9,7 @@ import numpy as np
 
 from coilspring.cli.progressbar import step
 from coilspring.errors import InvalidParameterError
+from coilspring.spec import atomic_write_bytes
 
 SPRING_MODELS = ("linear", "chain", "beam", "flexible")
 
@@ -176,7 +177,7 @@ def fatigue(args) -> int:
         print(f"  {c}: static {static / 1e6:.1f} MPa, {rf.cycles:.0f} cycles; rainflow {life(out['rainflow'])}, "
               f"Dirlik {life(out['dirlik'])}, Tovo-Benasciutti {life(out['tovo_benasciutti'])}")
     if args.out:
-        Path(args.out).write_text(json.dumps(results, indent=2, default=float) + "\n")
+        atomic_write_bytes(args.out, (json.dumps(results, indent=2, default=float) + "\n").encode())
         print(f"  written: {args.out}")
     return 0
 

@@ -20,6 +20,7 @@ from typing import Dict, List, Sequence
 import numpy as np
 
 from coilspring.errors import InvalidParameterError
+from coilspring.spec import atomic_write_bytes
 
 MAGIC = b"COILSPRM"
 FORMAT_VERSION = 1
@@ -196,7 +197,7 @@ class ReducedModelFile:
 
     def write(self, path) -> Path:
         path = Path(path)
-        path.write_bytes(self.to_bytes())
+        atomic_write_bytes(path, self.to_bytes())  # temp + rename: never a half-written file (issue 20)
         return path
 
     @classmethod

@@ -10,6 +10,7 @@ import numpy as np
 from coilspring.report import plots, write_csv
 from coilspring.report.html import Page
 from coilspring.report.plots import STYLE, plt, png
+from coilspring.spec import atomic_path, atomic_write_bytes
 
 
 def _columns_csv(path: Path, columns: dict):
@@ -80,7 +81,7 @@ def write_ride_report(out_dir, spec, cfg, rides: List, profile, speed, duration,
     page.p(f"S-N curve: {cfg.sn.label or 'user input'} (measure {cfg.sn.measure}). "
            + ("The default material set is ILLUSTRATIVE, not material data: the lives below only show "
               "how the models differ." if "ILLUSTRATIVE" in cfg.sn.label else ""), cls="problem")
-    (out / "config.json").write_text(json.dumps(cfg.to_dict(), indent=2, default=float) + "\n")
+    atomic_write_bytes(out / "config.json", (json.dumps(cfg.to_dict(), indent=2, default=float) + "\n").encode())
     files.append("config.json")
     # Speed and set-up
     rows = [[mr.model, mr.bogie.free_count, len(mr.bogie.contacts), len(mr.ride.events), f"{mr.ride.wall_seconds:.2f}",
@@ -113,8 +114,8 @@ def write_ride_report(out_dir, spec, cfg, rides: List, profile, speed, duration,
                     cols[f"{key}:{measure}"] = x
         _columns_csv(out / f"time_{mr.model}.csv", cols)
         files.append(f"time_{mr.model}.csv")
-        np.savez_compressed(out / f"outputs_{mr.model}.npz", t=mr.ride.t, **{k.replace(":", "__"): v for k, v in
-                                                                             mr.ride.values.items()})
+        with atomic_path(out / f"outputs_{mr.model}.npz") as tmp:
+            np.savez_compressed(tmp, t=mr.ride.t, **{k.replace(":", "__"): v for k, v in mr.ride.values.items()})
         files.append(f"outputs_{mr.model}.npz")
     page.p("data: time_<model>.csv (spring 1, seats, stress measures); outputs_<model>.npz (every output of every "
            "spring; ':' in names written as '__')", cls="note")
@@ -147,12 +148,13 @@ def write_ride_report(out_dir, spec, cfg, rides: List, profile, speed, duration,
                          life(row.get("dirlik")), life(row.get("tovo_benasciutti"))])
     page.table(["model", "gauge", "static [MPa]", "min [MPa]", "max [MPa]", "rainflow D/km", "life km (rainflow)",
                 "life km (Dirlik)", "life km (TB)"], rows, "fatigue.json")
-    (out / "fatigue.json").write_text(json.dumps({mr.model: mr.fatigue for mr in rides}, indent=2, default=float) + "\n")
+    atomic_write_bytes(out / "fatigue.json",
+                       (json.dumps({mr.model: mr.fatigue for mr in rides}, indent=2, default=float) + "\n").encode())
     files.append("fatigue.json")
     page.h(2, "Natural frequencies of the assembled vehicle (contacts open, undamped)")
     page.table(["model", "first 12 [Hz]"], [[mr.model, ", ".join(f"{v:.2f}" for v in mr.natural_frequencies[:12])]
                                            for mr in rides])
-    (out / "index.html").write_text(page.render())
+    atomic_write_bytes(out / "index.html", page.render().encode("utf-8"))  # last: its presence means complete
     files.append("index.html")
     return files
 
