@@ -84,3 +84,16 @@ def test_ride_settings_from_the_study_file_and_their_errors(tmp_path):
     f.write_text(body.replace("[ride]\n", "[rides]\n"))
     with pytest.raises(InvalidParameterError, match="rides: unknown table"):
         load_study(f)
+
+
+def test_the_report_shows_the_damage_per_km():
+    """The worst gauge's damage per km goes into the sensitivities and the scatter matrix."""
+    from coilspring.report.study import matrix_columns
+    from coilspring.study import sensitivity
+
+    d = make_definition(cs.presets.paper().to_dict(), [parse_vary("active_coils=3.6:3.8:3")], models=("chain",),
+                        analyses=("stiffness",), ride=RIDE)
+    rows = [{"status": "ok", "hash": str(i), "active_coils": 3.6 + 0.1 * i, "chain.k_N_per_m": 5e5 - 1e4 * i,
+             "fatigue_damage_per_km": 1e-9 * (i + 1)} for i in range(3)]
+    assert "fatigue_damage_per_km" in matrix_columns(rows, d)
+    assert "fatigue_damage_per_km" in sensitivity.output_columns(rows, d.models)

@@ -46,7 +46,8 @@ def matrix_columns(rows, definition):
         outs += [f"{m}.{o}" for o in MATRIX_OUTPUTS]
     ok = [r for r in rows if r["status"] == "ok"]
     stress = [c for c in (ok[0] if ok else {}) if ".stress_static_MPa_per_mm." in c]
-    cols = [c for c in inputs + outs + stress[:1] if any(r.get(c) is not None for r in ok)]
+    fatigue = ["fatigue_damage_per_km"]  # the worst gauge's, when the study has ride settings
+    cols = [c for c in inputs + fatigue + outs + stress[:1] if any(r.get(c) is not None for r in ok)]
     return cols[:MATRIX_MAX]
 
 
