@@ -96,6 +96,8 @@ def line(label, duration, cpu, wall, target=None):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--skip-to-solid", action="store_true",
+                    help="leave out the chain driven to solid (minutes of CPU: 1.75 M contact events)")
     args = ap.parse_args()
     duration = 5.0 if args.quick else 20.0
     spec = cs.presets.paper()
@@ -109,8 +111,9 @@ def main():
         rm = ReducedModelFile.from_chain(chain)
         cases.append(("chain N=20 with contact, installed (0.6 + 0.005 travel)", chain, rm, 0.6 * travel,
                       0.005 * travel, 500, False))
-        cases.append(("chain N=20 with contact, to solid (0.8 + 0.25 travel)", chain, rm, 0.8 * travel,
-                      0.25 * travel, 500, False))
+        if not args.skip_to_solid:
+            cases.append(("chain N=20 with contact, to solid (0.8 + 0.25 travel)", chain, rm, 0.8 * travel,
+                          0.25 * travel, 500, False))
         mesh = "coarse" if args.quick else "default"
         solid = cs.SolidModel(spec, mesh=mesh)
         points = [StressPoint(1.2, 0.0, "end_coil_inner"), StressPoint(0.5 * spec.total_coils, 0.0, "mid_inner"),
