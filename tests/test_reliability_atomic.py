@@ -109,6 +109,11 @@ print("finished")
 def assert_complete(path: Path):
     """A visible file of the study folder is whole: JSON parses, CSV rows have the header's
     width, the HTML page is closed."""
+    if path.suffix == ".npz":
+        import numpy as np
+        with np.load(path) as data:  # a cut-off zip does not open
+            assert data.files, path
+        return
     if path.suffix == ".parquet":
         data = path.read_bytes()
         assert data[:4] == data[-4:] == b"PAR1", path
@@ -124,18 +129,24 @@ def assert_complete(path: Path):
         assert text.rstrip().endswith("</html>"), path
 
 
+def killed_while_writing(code: str, folder: Path) -> Path:
+    """Runs `code` (which sets a file-size limit that kills it) in folder's parent; checks that
+    it was killed inside a write and that every visible file of `folder` is complete."""
+    r = run_child(code, folder.parent)
+    assert r.returncode == -signal.SIGXFSZ, (r.returncode, r.stdout, r.stderr[-2000:])
+    for p in visible(folder):
+        assert_complete(p)
+    assert all(".part" in n or n.endswith(".tmp") for n in hidden_temporaries(folder))
+    assert hidden_temporaries(folder), "the kill should have caught a write in progress"
+    return folder
+
+
 # Each limit kills the child inside another file (seen on this machine; the test does not rely
 # on which): 1 KiB in study.json, 8 KiB in results.parquet, 48 KiB in the report's index.html
 # with its embedded scatter matrix. Written directly, each of them was left cut off.
 @pytest.mark.parametrize("limit", [1024, 8 * 1024, 48 * 1024])
 def test_killed_study_never_leaves_a_file_that_looks_complete(tmp_path, limit):
-    r = run_child(STUDY.format(limit=limit), tmp_path)
-    assert r.returncode == -signal.SIGXFSZ, (r.returncode, r.stdout, r.stderr[-2000:])
-    folder = tmp_path / "study"
-    for p in visible(folder):
-        assert_complete(p)
-    assert all(".part" in n or n.endswith(".tmp") for n in hidden_temporaries(folder))
-    assert hidden_temporaries(folder), "the kill should have caught a write in progress"
+    folder = killed_while_writing(STUDY.format(limit=limit), tmp_path / "study")
     if (folder / "index.html").exists():  # written last: its presence means the study is complete
         assert (folder / "results.csv").exists()
 
@@ -172,15 +183,5 @@ print("finished")
 # each was left cut off. The test does not rely on which file it catches.
 @pytest.mark.parametrize("limit", [1024, 300 * 1024, 600 * 1024])
 def test_killed_ride_report_never_leaves_a_file_that_looks_complete(tmp_path, limit):
-    r = run_child(RIDE.format(limit=limit), tmp_path)
-    assert r.returncode == -signal.SIGXFSZ, (r.returncode, r.stdout, r.stderr[-2000:])
-    folder = tmp_path / "ride"
-    for p in visible(folder):
-        if p.suffix == ".npz":
-            import numpy as np
-            with np.load(p) as data:  # a cut-off zip does not open
-                assert "t" in data.files
-        else:
-            assert_complete(p)
-    assert hidden_temporaries(folder), "the kill should have caught a write in progress"
+    folder = killed_while_writing(RIDE.format(limit=limit), tmp_path / "ride")
     assert not (folder / "index.html").exists()  # written last: only a complete report has it
