@@ -13,7 +13,10 @@ add_executable(coilspring_tests ${COILSPRING_TESTS_EXCLUDE} ${COILSPRING_TEST_SO
 target_include_directories(coilspring_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(coilspring_tests PRIVATE coilspring Catch2::Catch2)
 include(Catch)
-catch_discover_tests(coilspring_tests)
+# One malloc arena (read by glibc at start-up, before any thread): the [memory] tests cap the
+# address space and check limits at its boundary, and a BLAS or OpenMP pool thread that
+# allocated for the first time would otherwise reserve a new 64 MiB arena at any moment.
+catch_discover_tests(coilspring_tests PROPERTIES ENVIRONMENT "MALLOC_ARENA_MAX=1")
 
 # The solver tests once more with the portable solve kernels forced (COILSPRING_KERNELS,
 # cpp/src/linalg/supernodal_solve.hpp), so that both kernel paths run on every machine.
