@@ -128,13 +128,10 @@ void SpringElement::do_step(double t, double h) {
     if (!(std::abs(t - now) <= 1e-9 * std::max({1.0, std::abs(now), h})))
         throw InvalidParameter("step start", "must equal the element's time " + std::to_string(now) + " s (got " +
                                                  std::to_string(t) + " s)");
-    if (fitted_) {
-        fitted_->step(h, installed() + next_x_, next_v_);
-    } else {
-        x_abs_ = next_x_;
-        if (top_uz_ >= 0) x_abs_(top_uz_) -= preload_;  // installed() + next_x_, without a temporary
-        stepper_->step(h, x_abs_, next_v_);
-    }
+    x_abs_ = next_x_;
+    if (top_uz_ >= 0) x_abs_(top_uz_) -= preload_;  // installed() + next_x_, without a temporary
+    if (fitted_) fitted_->step(h, x_abs_, next_v_);
+    else stepper_->step(h, x_abs_, next_v_);
     outputs_changed();
 }
 
