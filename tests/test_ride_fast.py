@@ -2,7 +2,7 @@
 gives the step-by-step path's results, for linear, chain (coil contacts closing and opening in
 the ride) and flexible springs.
 
-Tolerances. Both paths take the same steps with the same interpolants; they differ only in the
+Tolerances. With every interval resolved, both paths take the same steps with the same interpolants; they differ only in the
 order of the floating-point sums (matrix products instead of matrix-vector products), so the
 outputs agree to round-off amplified by the modal basis (condition < 1e8, modal_states.cpp):
 we require 1e-3 x rtol x the output's range, a thousandth of the integrator's own error budget.
@@ -48,7 +48,9 @@ def chattering():
 
 
 def test_block_steps_equal_step_by_step_with_chattering_contacts(chattering):
-    block, step = _rides(chattering, 0.38)
+    # Every interval resolved in both: the same steps (the blocks' free intervals are tested
+    # over whole blocks, the step-by-step path's interval by interval: their steps may differ).
+    block, step = _rides(chattering, 0.38, free_intervals=False)
     closing = sum(1 for e in step.events if e[2])
     opening = len(step.events) - closing
     assert closing >= 5 and opening >= 5, (closing, opening)
@@ -69,3 +71,12 @@ def test_block_steps_equal_step_by_step_flexible_springs():
     block, step = _rides(bog, 0.5)
     assert block.stats["steps"] == step.stats["steps"]
     _assert_close(block, step, 1e-3)
+
+
+def test_free_intervals_block_and_step_by_step_agree_to_rtol(chattering):
+    """With free intervals both paths may take different steps where no contact can change side;
+    each is exact up to the drive's interpolant (error below 0.1 rtol x its scale), so they agree to
+    rtol x the output's range, with the same contact events."""
+    block, step = _rides(chattering, 0.38)
+    assert [e[1:] for e in block.events] == [e[1:] for e in step.events]
+    _assert_close(block, step, 1.0)

@@ -84,7 +84,7 @@ def simulate_partitioned(system: _core.PartitionedSystem, excitation: Optional[E
                          atol_velocity: Optional[float] = None, duration: Optional[float] = None,
                          jacobian: str = "auto", method: str = "auto", max_order: int = 0, max_step: float = 0.0,
                          max_steps: int = 50_000_000, store_states: bool = False, initial_displacement=None,
-                         initial_velocity=None, progress=None) -> SimulationResult:
+                         initial_velocity=None, progress=None, free_intervals: bool = True) -> SimulationResult:
     """Integrates the system with the top prescribed DOF driven by ``excitation``.
 
     shape: how the excitation moves the prescribed DOFs (default: 1 at ``top``, 0 elsewhere).
@@ -92,6 +92,8 @@ def simulate_partitioned(system: _core.PartitionedSystem, excitation: Optional[E
     basis, else "bdf"), "exact" (exact propagation between contact events; only the drive is
     interpolated, to rtol), "bdf" or "adams" (CVODE; jacobian picks its Newton solver).
     progress(fraction, stage) is called about 100 times; return False (or Ctrl-C) to stop.
+    free_intervals=False: the exact integrator resolves the fastest mode in every interval, also
+    where no contact can change side (for checks; docs/chain.md, "Free intervals").
     """
     m = system.prescribed_count
     drives = []
@@ -106,6 +108,7 @@ def simulate_partitioned(system: _core.PartitionedSystem, excitation: Optional[E
         drives.append(_core.Drive(np.asarray(shape, dtype=float), excitation.to_core()))
     options = _options(rtol, atol, atol_velocity, sample_rate, duration, jacobian, method, max_order, max_step,
                        max_steps, store_states, initial_displacement, initial_velocity)
+    options.free_intervals = bool(free_intervals)
     out = _core.simulate(system, drives, list(contacts), options, progress)
     reactions = np.asarray(out.reactions)
     prescribed = np.asarray(out.prescribed)

@@ -26,15 +26,7 @@ const CubicWeights& ExactIntegrator::cubic_for(ContactState& cs, double h, int s
 bool ExactIntegrator::step_clear(double h) {
     ContactState& cs = *cs_;
     const Eigen::Index K = z_.size(), ns = static_cast<Eigen::Index>(signals_.size());
-    if (cs.gap_abs.rows() != nc_) {
-        cs.gap_abs.resize(nc_, K);
-        for (int c = 0; c < nc_; ++c)
-            for (Eigen::Index j = 0; j < K; ++j)
-                cs.gap_abs(c, j) = std::hypot(cs.gaps(2 * c, 2 * j), cs.gaps(2 * c, 2 * j + 1));
-        cs.inv_lambda = cs.lambda.cwiseInverse();
-        cs.lambda4 = cs.lambda.cwiseAbs2().cwiseAbs2();
-        cs.stable = (cs.lambda.real().array() <= 0.0).all();
-    }
+    prepare_bounds(cs);
     if (!cs.stable) return false;  // the bound below needs |e^{lambda t}| <= 1
     // Derivatives at the step's start of each drive's cubic, d^q p_d / dt^q (q = 0..3).
     double D[4][64];

@@ -24,8 +24,9 @@ namespace coilspring::detail {
 namespace {
 constexpr Eigen::Index kMaxBlockIntervals = 64;
 
-// z (complex, contiguous) as interleaved (re, im) reals.
-Eigen::Map<const Eigen::MatrixXd> reals(const Eigen::MatrixXcd& z) {
+// z (complex, contiguous columns) as interleaved (re, im) reals.
+template <class Z>
+Eigen::Map<const Eigen::MatrixXd> reals(const Z& z) {
     return {reinterpret_cast<const double*>(z.data()), 2 * z.rows(), z.cols()};
 }
 }  // namespace
@@ -33,87 +34,26 @@ Eigen::Map<const Eigen::MatrixXd> reals(const Eigen::MatrixXcd& z) {
 Eigen::Index ExactIntegrator::run_block(Eigen::Index k, double dt, SimulationOutput& out) {
     const Eigen::Index samples = out.t.size();
     if (dt != grid_interval_ || k + 2 > samples) return 0;  // interval() sets up the grid weights first
-    const int S = std::max(substeps_, resolving(dt));
-    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
-    const Eigen::Index P = kNodes * ns, K = cs_->lambda.size();
-    const Eigen::Index max_intervals = std::min<Eigen::Index>(block_intervals_, samples - 1 - k);
-    Block& b = block_;
-    const Eigen::Index max_steps = max_intervals * S;
-    b.coeff.resize(P, max_steps), b.ends.resize(3 * nd_, max_steps), b.h.resize(max_steps);
-
-    // 1. The steps' interpolants, interval by interval, as interval() makes them.
-    Eigen::Index intervals = 0;
-    bool halve_after = false;
-    for (; intervals < max_intervals && !halve_after; ++intervals) {
-        const double tk = out.t(k + intervals), tk1 = out.t(k + intervals + 1);
-        bool ok = true;
-        double worst = 0.0;
-        for (int i = 0; i < S && ok; ++i) {
-            const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / S;
-            const double t1 = i + 1 == S ? tk1 : tk + (tk1 - tk) * (i + 1) / S;
-            while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= t0) ++next_break_;
-            if (next_break_ < breakpoints_.size() && breakpoints_[next_break_] < t1) {
-                ok = false;  // a signal's derivative jumps inside: interval() splits the step there
-                break;
-            }
-            const StepForcing& f = forcing(t0, t1);
-            if (f.error_ratio > 1.0 || (nc_ && f.h * cs_->omega_max > kResolvedPhase)) {
-                ok = false;  // interval() halves the step
-                break;
-            }
-            worst = std::max(worst, f.error_ratio);
-            const Eigen::Index s = intervals * S + i;
-            b.coeff.col(s) = f.coeff;
-            b.h(s) = f.h;
-            for (int d = 0; d < nd_; ++d) {
-                b.ends(3 * d, s) = cached_motion_[d].value;
-                b.ends(3 * d + 1, s) = cached_motion_[d].velocity;
-                b.ends(3 * d + 2, s) = cached_motion_[d].acceleration;
-            }
-        }
-        if (!ok) break;
-        // interval() doubles the step after an interval whose interpolants were all far within
-        // tolerance: the block ends there and the next one runs with the longer step.
-        halve_after = S / 2 >= resolving(dt) && worst < 1.0 / 128.0;
+    if (free_applies(dt)) {
+        // Free intervals first (free_intervals.cpp); where they are refused, resolved steps.
+        if (const Eigen::Index done = run_free_block(k, dt, out)) return done;
     }
+    const int S = std::max(substeps_, resolving(dt));
+    const Eigen::Index max_intervals = std::min<Eigen::Index>(block_intervals_, samples - 1 - k);
+    bool halve_after = false;
+    Eigen::Index intervals = block_interpolants(k, S, max_intervals, true, resolving(dt), halve_after, out);
     if (intervals == 0) return 0;
     Eigen::Index steps = intervals * S;
-
-    // 2. Forcing of all steps in one product, then the per-step recurrence.
-    auto it = cs_->grid_steps.find(S);
-    if (it == cs_->grid_steps.end()) it = cs_->grid_steps.emplace(S, weights(*cs_, b.h(0))).first;
-    const StepWeights& w = it->second;
-    b.forcing.resize(2 * K, steps);
-    const Eigen::Map<const Eigen::MatrixXd> W(reinterpret_cast<const double*>(w.forcing.data()), 2 * K, P);
-    if (P) blas::multiply(b.forcing, W, b.coeff.leftCols(steps));
-    else b.forcing.setZero();
-    b.z.resize(K, steps);
-    const std::complex<double>* F = reinterpret_cast<const std::complex<double>*>(b.forcing.data());
-    for (Eigen::Index s = 0; s < steps; ++s) {
-        const std::complex<double>* prev = s ? b.z.col(s - 1).data() : z_.data();
-        std::complex<double>* next = b.z.col(s).data();
-        const std::complex<double>* fs = F + K * s;
-        for (Eigen::Index j = 0; j < K; ++j) next[j] = w.decay(j) * prev[j] + w.constant(j) + fs[j];
-    }
+    propagate_block(grid_weights(S, block_.h(0)), steps);
 
     // 3. Gaps at every step end in one product, for the contacts that may change side in the
     // block (the others provably stay where they are: watch_contacts); the first step where one
     // may cuts the block at the start of its interval.
+    Block& b = block_;
     if (nc_) {
         watch_contacts(steps);
         const Eigen::Index nw = static_cast<Eigen::Index>(b.watched.size());
-        b.gaps.resize(2 * nw, steps);
-        if (nw) blas::multiply(b.gaps, b.watched_rows, reals(b.z));
-        for (Eigen::Index s = 0; s < steps; ++s) {
-            double* g = b.gaps.col(s).data();
-            for (Eigen::Index i = 0; i < nw; ++i) {
-                const int c = b.watched[i];
-                g[2 * i] += contacts_[c].gap0;
-                for (int d = 0; d < nd_; ++d)
-                    if (const double a = ap_shape_(c, d); a != 0.0)
-                        g[2 * i] += a * b.ends(3 * d, s), g[2 * i + 1] += a * b.ends(3 * d + 1, s);
-            }
-        }
+        block_gaps(steps);
         Eigen::Index cut = steps;
         for (Eigen::Index s = 0; s < steps && cut == steps; ++s) {
             const double h = b.h(s);
@@ -142,90 +82,143 @@ Eigen::Index ExactIntegrator::run_block(Eigen::Index k, double dt, SimulationOut
             halve_after = false;
             block_intervals_ = std::max<Eigen::Index>(1, block_intervals_ / 4);
             if (intervals == 0) return 0;
-            steps = intervals * S;
         } else {
             block_intervals_ = std::min(kMaxBlockIntervals, 2 * block_intervals_);
         }
     } else {
         block_intervals_ = std::min(kMaxBlockIntervals, 2 * block_intervals_);
     }
+    accept_block(intervals, S, out, k);
+    substeps_ = halve_after ? S / 2 : S;
+    relax_drive_substeps(S, last_worst_);
+    return intervals;
+}
 
-    // 4. Accept the steps: the state, the step statistics, the step length for what follows.
+// 1. The steps' interpolants, interval by interval, as interval() (or free_interval(), when not
+// `resolve`) makes them, from sample k: at most max_intervals intervals of S steps, ending before
+// an interval with a drive breakpoint inside or a step whose interpolant fails its check (or,
+// when `resolve`, that does not resolve the fastest mode), and after an interval whose
+// interpolants were all far within tolerance (halve_after: the next steps may be twice as long,
+// down to min_substeps per interval).
+Eigen::Index ExactIntegrator::block_interpolants(Eigen::Index k, int S, Eigen::Index max_intervals, bool resolve,
+                                                 int min_substeps, bool& halve_after, const SimulationOutput& out) {
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    Block& b = block_;
+    const Eigen::Index max_steps = max_intervals * S;
+    b.coeff.resize(kNodes * ns, max_steps), b.ends.resize(3 * nd_, max_steps), b.h.resize(max_steps);
+    Eigen::Index intervals = 0;
+    halve_after = false;
+    for (; intervals < max_intervals && !halve_after; ++intervals) {
+        const double tk = out.t(k + intervals), tk1 = out.t(k + intervals + 1);
+        bool ok = true;
+        double worst = 0.0;
+        for (int i = 0; i < S && ok; ++i) {
+            const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / S;
+            const double t1 = i + 1 == S ? tk1 : tk + (tk1 - tk) * (i + 1) / S;
+            while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= t0) ++next_break_;
+            if (next_break_ < breakpoints_.size() && breakpoints_[next_break_] < t1) {
+                ok = false;  // a signal's derivative jumps inside: interval() splits the step there
+                break;
+            }
+            const StepForcing& f = forcing(t0, t1);
+            if (f.error_ratio > 1.0 || (resolve && nc_ && f.h * cs_->omega_max > kResolvedPhase)) {
+                ok = false;  // interval() halves the step
+                break;
+            }
+            worst = std::max(worst, f.error_ratio);
+            const Eigen::Index s = intervals * S + i;
+            b.coeff.col(s) = f.coeff;
+            b.h(s) = f.h;
+            for (int d = 0; d < nd_; ++d) {
+                b.ends(3 * d, s) = cached_motion_[d].value;
+                b.ends(3 * d + 1, s) = cached_motion_[d].velocity;
+                b.ends(3 * d + 2, s) = cached_motion_[d].acceleration;
+            }
+        }
+        if (!ok) break;
+        halve_after = S / 2 >= min_substeps && worst < 1.0 / 128.0;
+        last_worst_ = worst;
+    }
+    return intervals;
+}
+
+const StepWeights& ExactIntegrator::grid_weights(int substeps, double h) {
+    auto it = cs_->grid_steps.find(substeps);
+    if (it == cs_->grid_steps.end()) it = cs_->grid_steps.emplace(substeps, weights(*cs_, h)).first;
+    return it->second;
+}
+
+// 2. Forcing of all steps in one product, then the per-step recurrence: block_.z.
+void ExactIntegrator::propagate_block(const StepWeights& w, Eigen::Index steps) {
+    Block& b = block_;
+    const Eigen::Index K = cs_->lambda.size(), P = b.coeff.rows();
+    b.forcing.resize(2 * K, steps);
+    const Eigen::Map<const Eigen::MatrixXd> W(reinterpret_cast<const double*>(w.forcing.data()), 2 * K, P);
+    if (P) blas::multiply(b.forcing, W, b.coeff.leftCols(steps));
+    else b.forcing.setZero();
+    b.z.resize(K, steps);
+    const std::complex<double>* F = reinterpret_cast<const std::complex<double>*>(b.forcing.data());
+    for (Eigen::Index s = 0; s < steps; ++s) {
+        const std::complex<double>* prev = s ? b.z.col(s - 1).data() : z_.data();
+        std::complex<double>* next = b.z.col(s).data();
+        const std::complex<double>* fs = F + K * s;
+        for (Eigen::Index j = 0; j < K; ++j) next[j] = w.decay(j) * prev[j] + w.constant(j) + fs[j];
+    }
+}
+
+// The watched contacts' gaps and rates at every step end: block_.gaps (2 watched x steps).
+void ExactIntegrator::block_gaps(Eigen::Index steps) {
+    Block& b = block_;
+    const Eigen::Index nw = static_cast<Eigen::Index>(b.watched.size());
+    b.gaps.resize(2 * nw, steps);
+    if (nw) blas::multiply(b.gaps, b.watched_rows, reals(b.z.leftCols(steps)));
+    for (Eigen::Index s = 0; s < steps; ++s) {
+        double* g = b.gaps.col(s).data();
+        for (Eigen::Index i = 0; i < nw; ++i) {
+            const int c = b.watched[i];
+            g[2 * i] += contacts_[c].gap0;
+            for (int d = 0; d < nd_; ++d)
+                if (const double a = ap_shape_(c, d); a != 0.0)
+                    g[2 * i] += a * b.ends(3 * d, s), g[2 * i + 1] += a * b.ends(3 * d + 1, s);
+        }
+    }
+}
+
+// 4. Accept the block's first `intervals` intervals: the state, the step statistics, every
+// contact's gap at the new start (as the step-by-step path has it), the samples.
+void ExactIntegrator::accept_block(Eigen::Index intervals, int substeps, SimulationOutput& out, Eigen::Index k) {
+    Block& b = block_;
+    const Eigen::Index steps = intervals * substeps;
     if ((stats_.steps += steps) > options_.max_steps)
         throw SolverError("exact integrator: too much work: more than max_steps = " + std::to_string(options_.max_steps) +
                           " steps, at t = " + std::to_string(out.t(k + intervals)) + " s");
     stats_.last_step = b.h(steps - 1);
     z_ = b.z.col(steps - 1);
-    if (nc_) {  // every contact's gap at the new start, as the step-by-step path has it
+    if (nc_) {
         for (int d = 0; d < nd_; ++d)
             motion_[d] = {b.ends(3 * d, steps - 1), b.ends(3 * d + 1, steps - 1), b.ends(3 * d + 2, steps - 1)};
         gap_values(z_, motion_, gaps_start_);
     }
-    substeps_ = halve_after ? S / 2 : S;
-    record_block(k, intervals, S, out);
-    return intervals;
+    record_block(k, intervals, substeps, out);
 }
 
-// The contacts that may change side within the block's steps. For mode j over step s (start
-// t_s, length h, forcing f_j(t) = G_j . u(t) + g0_j with the step's interpolant u, Re lambda <= 0):
-//   z_j(t_s + r) - z_j(t_s) = (e^{lambda r} - 1)(z_j(t_s) + f_j(t_s) / lambda)
-//                             + int_0^r e^{lambda (r - p)} (f_j(t_s + p) - f_j(t_s)) dp,
-// with |e^{lambda r} - 1| <= min(2, |lambda| h) and |f_j - f_j(t_s)| <= sum_sig |G_j,sig| sum_{i>=1}
-// |c_i,sig| (the interpolant's monomial coefficients), so dev_j = max_s (|z_j(t_s) - z_j(T0)| +
-// that excursion) bounds |z_j(t) - z_j(T0)| over the block, and a contact's gap moves by at most
-// sum_j |a_j| dev_j (a_j its gap row on mode j). A contact whose gap at the block start is
-// farther from zero than that (plus a round-off margin) cannot change side: it is not watched.
-// Contacts with a prescribed part in their gap are always watched.
+// The contacts that may change side within the block's steps (the others are not watched):
+// those whose gap at the block start is not provably farther from zero than its excursion
+// bound over the block (bound_step, contact_slack: free_intervals.cpp, relative to the block
+// start). In an unstable state (some Re lambda > 0) every contact is watched.
 void ExactIntegrator::watch_contacts(Eigen::Index steps) {
     Block& b = block_;
-    const Eigen::Index K = cs_->lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
-    auto moduli = b.gap_moduli.find(cs_);
-    if (moduli == b.gap_moduli.end()) {
-        Eigen::MatrixXd A(nc_, K);
-        for (int c = 0; c < nc_; ++c)
-            for (Eigen::Index j = 0; j < K; ++j) A(c, j) = std::hypot(cs_->gaps(2 * c, 2 * j), cs_->gaps(2 * c, 2 * j + 1));
-        moduli = b.gap_moduli.emplace(cs_, std::move(A)).first;
-        b.forcing_moduli.emplace(cs_, cs_->G.cwiseAbs());
-    }
-    const Eigen::MatrixXd& Gabs = b.forcing_moduli.at(cs_);
-    const bool stable = (cs_->lambda.real().array() <= 0.0).all();
+    const Eigen::Index K = cs_->lambda.size();
+    prepare_bounds(*cs_);
     b.watched.clear();
-    if (!stable) {
+    if (!cs_->stable) {
         for (int c = 0; c < nc_; ++c) b.watched.push_back(c);
     } else {
-        Eigen::VectorXd& dev = b.deviation;
-        dev.setZero(K);
-        Eigen::VectorXd spread(ns), variation(K), speed = cs_->lambda.cwiseAbs();
-        Eigen::VectorXcd f0(K), inverse(K);
-        for (Eigen::Index j = 0; j < K; ++j) inverse(j) = speed(j) > 0.0 ? 1.0 / cs_->lambda(j) : 0.0;
-        // |x| without hypot (std::abs and libstdc++'s std::norm call it): the hot loop of the block.
-        const auto modulus = [](std::complex<double> x) { return std::sqrt(x.real() * x.real() + x.imag() * x.imag()); };
-        for (Eigen::Index s = 0; s < steps; ++s) {
-            const double h = b.h(s);
-            const std::complex<double>* z0 = s ? b.z.col(s - 1).data() : z_.data();
-            for (Eigen::Index sig = 0; sig < ns; ++sig) {
-                double a = 0.0;
-                for (int i = 1; i < kNodes; ++i) a += std::abs(b.coeff(i * ns + sig, s));
-                spread(sig) = a;
-            }
-            f0 = cs_->g0;
-            for (Eigen::Index sig = 0; sig < ns; ++sig) f0 += cs_->G.col(sig) * b.coeff(sig, s);
-            variation.noalias() = Gabs * spread;
-            for (Eigen::Index j = 0; j < K; ++j) {
-                const double turn = std::min(2.0, speed(j) * h);
-                double excursion = turn * modulus(z0[j]) + h * (modulus(f0(j)) + variation(j));
-                if (speed(j) > 0.0)
-                    excursion = std::min(excursion, turn * modulus(z0[j] + f0(j) * inverse(j)) + h * variation(j));
-                dev(j) = std::max(dev(j), modulus(z0[j] - z_(j)) + excursion);
-            }
-        }
-        const Eigen::VectorXd bound = moduli->second * dev;
-        const Eigen::VectorXd size = moduli->second * z_.cwiseAbs();
-        for (int c = 0; c < nc_; ++c) {
-            const double side = active_[c] ? -gaps_start_(2 * c) : gaps_start_(2 * c);
-            const bool prescribed = ap_shape_.cols() && ap_shape_.row(c).cwiseAbs().maxCoeff() > 0.0;
-            if (prescribed || !(side > bound(c) + 1e-9 * size(c))) b.watched.push_back(c);
-        }
+        bound_intervals(b.coeff, b.h, b.z, 1, static_cast<int>(steps), b.running, b.running_drive);
+        dev_ = b.running.col(0), dev_drive_ = b.running_drive.col(0);
+        contact_slack(dev_, dev_drive_, slack_);
+        for (int c = 0; c < nc_; ++c)
+            if (!(slack_(c) > 0.0)) b.watched.push_back(c);
     }
     const Eigen::Index nw = static_cast<Eigen::Index>(b.watched.size());
     b.watched_rows.resize(2 * nw, 2 * K);

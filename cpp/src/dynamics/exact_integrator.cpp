@@ -394,8 +394,9 @@ void ExactIntegrator::interval(double tk, double tk1, double dt) {
         // The cached grid weights are for another interval length: drop them.
         for (auto& entry : states_) entry.second->grid_steps.clear();
         grid_interval_ = dt;
-        substeps_ = 1;
+        substeps_ = 1, drive_substeps_ = 1;
     }
+    if (free_interval(tk, tk1, dt)) return;  // no contact can change side: the drive's steps suffice
     substeps_ = std::max(substeps_, resolving(dt));
     int& substeps = substeps_;
     double worst = 0.0;
@@ -420,6 +421,7 @@ void ExactIntegrator::interval(double tk, double tk1, double dt) {
         substeps *= 2, i *= 2;  // halve the grid step and retry from the same point
     }
     // Halving the step divides the interpolation error by 2^6: double it when that is safe.
+    relax_drive_substeps(substeps, worst);
     if (substeps / 2 >= resolving(dt) && worst < 1.0 / 128.0) substeps /= 2;
 }
 

@@ -2,6 +2,7 @@
 // The exact integrator of piecewise-linear systems (exact_integrator.cpp): simulate() runs it
 // over the output grid; HermiteStepper (step_integrator.hpp) drives it one caller's step at a time.
 #include <Eigen/Core>
+#include <complex>
 #include <limits>
 #include <map>
 #include <memory>
@@ -32,6 +33,9 @@ public:
           nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
           signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()) {
         motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
+        value_signal_.assign(nd_, -1);
+        for (std::size_t s = 0; s < signals_.size(); ++s)
+            if (signals_[s].order == 0) value_signal_[signals_[s].drive] = static_cast<int>(s);
     }
 
     SimulationOutput run();
@@ -117,6 +121,38 @@ private:
     Eigen::Index run_block(Eigen::Index k, double dt, SimulationOutput& out);
     void record_block(Eigen::Index k, Eigen::Index intervals, int substeps, SimulationOutput& out);
     void watch_contacts(Eigen::Index steps);
+    // Free intervals (free_intervals.cpp): an output interval in the steps the drive alone needs
+    // (drive_substeps_), not resolving the contact state's fastest mode, when a bound on every
+    // gap's excursion over the interval proves that no contact can change side in it. Both the
+    // step-by-step path (free_interval) and the blocks (run_free_block) make the same decision
+    // per interval.
+    bool free_interval(double tk, double tk1, double dt);
+    Eigen::Index run_free_block(Eigen::Index k, double dt, SimulationOutput& out);
+    bool free_applies(double dt);
+    void relax_drive_substeps(int S, double worst);
+    // The bounds' per-state data (ContactState::gap_abs, G_abs, inv_lambda, stable).
+    void prepare_bounds(ContactState& cs) const;
+    // Each drive's value in a step's interpolant coefficients (0 without an order-0 signal).
+    void drive_reference(const double* coeff, Eigen::VectorXd& x_ref) const;
+    // Running excursion bounds from the current start (z_; x_ref_, the drives' values there):
+    // after each of `intervals` intervals of S steps (coeff: interpolant coefficients x steps,
+    // h: their lengths, z: the states at the step ends), column i of running (kept modes x
+    // intervals) bounds |z_j(t) - z_j| and of running_drive (drives x intervals) |x_d(t) - x_ref_d|
+    // over intervals 0..i.
+    void bound_intervals(const Eigen::MatrixXd& coeff, const Eigen::VectorXd& h, const Eigen::MatrixXcd& z,
+                         Eigen::Index intervals, int S, Eigen::MatrixXd& running, Eigen::MatrixXd& running_drive);
+    // Per contact, its distance from zero at the current start (z_, gaps_start_) less its
+    // excursion bound from dev and dev_drive and a round-off margin: > 0 when it provably stays
+    // on its side.
+    void contact_slack(const Eigen::VectorXd& dev, const Eigen::VectorXd& dev_drive, Eigen::VectorXd& slack);
+    bool contacts_stay(const Eigen::VectorXd& dev, const Eigen::VectorXd& dev_drive);
+    // Block parts shared by run_block and run_free_block (exact_blocks.cpp).
+    Eigen::Index block_interpolants(Eigen::Index k, int S, Eigen::Index max_intervals, bool resolve, int min_substeps,
+                                    bool& halve_after, const SimulationOutput& out);
+    const StepWeights& grid_weights(int substeps, double h);
+    void propagate_block(const StepWeights& w, Eigen::Index steps);
+    void block_gaps(Eigen::Index steps);
+    void accept_block(Eigen::Index intervals, int substeps, SimulationOutput& out, Eigen::Index k);
     struct Block {
         Eigen::MatrixXd coeff;       // signal coefficients x steps
         Eigen::MatrixXd ends;        // 3 drives x steps: s, s', s'' at each step end
@@ -126,13 +162,21 @@ private:
         Eigen::MatrixXd gaps;        // 2 contacts x steps: gap and rate at each step end
         Eigen::MatrixXd samples, reactions;
         std::map<const ContactState*, Eigen::MatrixXd> reaction_rows;  // m x 2 kept: Re(Rz z) on reals
-        std::map<const ContactState*, Eigen::MatrixXd> gap_moduli;     // contacts x kept: |gap row of mode j|
-        std::map<const ContactState*, Eigen::MatrixXd> forcing_moduli; // kept x signals: |G|
         std::vector<int> watched;    // contacts that may change side in the block
         Eigen::MatrixXd watched_rows; // their gap and rate rows
-        Eigen::VectorXd deviation;   // kept: bound on |z_j(t) - z_j(block start)| over the block
+        Eigen::MatrixXd running, running_drive;  // free blocks: bounds from the block start after each interval
     } block_;
     Eigen::Index block_intervals_ = 8;       // current block length (adapts to how often events come)
+    double last_worst_ = 0.0;                // block_interpolants(): the last interval's worst error ratio
+    int drive_substeps_ = 1;                 // free intervals: substeps the drive's interpolant needs
+    Eigen::Index free_intervals_ = 1;        // current free block length (adapts like block_intervals_)
+    double free_refused_ = std::numeric_limits<double>::quiet_NaN();  // interval start the free test refused
+    std::vector<int> value_signal_;          // per drive: its order-0 signal, or -1
+    Eigen::VectorXd dev_, dev_drive_, x_ref_, size_, slack_, z_abs_;  // the bounds' work space
+    Eigen::VectorXcd free_z1_;
+    Eigen::MatrixXd free_coeff_, spreads_, forcing0_, variations_, free_running_, free_running_drive_;
+    Eigen::VectorXd free_h_;
+    Eigen::MatrixXcd free_z_;
 
     const PartitionedSystem& sys_;
     const std::vector<Drive>& drives_;

@@ -55,11 +55,14 @@ struct ContactState {
     std::map<int, StepWeights> grid_steps;   // by substeps per output interval
     double cubic_h = 0.0;                    // the caller's step the cubic weights are for
     std::map<int, CubicWeights> cubic_steps; // by substeps per caller's step
-    // For the gap bound of an unresolved step (ExactIntegrator::step_clear): |a_c . Vq_j| per
-    // contact and mode, 1 / lambda, |lambda|^4; filled on first use.
+    // For the gap bounds of unresolved steps (ExactIntegrator::step_clear, free intervals, the
+    // blocks' watched contacts): |a_c . Vq_j| per contact and mode, 1 / lambda, |lambda|^4;
+    // filled on first use (ExactIntegrator::prepare_bounds).
     Eigen::MatrixXd gap_abs;
+    Eigen::MatrixXd G_abs;                   // |G|: the free intervals' forcing bound
     Eigen::VectorXcd inv_lambda;
     Eigen::VectorXd lambda4;                 // |lambda|^4
+    Eigen::VectorXd lambda_abs;              // |lambda|
     bool stable = false;                     // every Re lambda <= 0
 };
 

@@ -186,7 +186,8 @@ class ChainModel:
                  progress=None, **engine_options) -> SimulationResult:
         """Top seat moved by `excitation` (coilspring.excitation), bottom fixed, from the preloaded
         equilibrium. engine_options: atol, atol_velocity, duration, jacobian ("auto", "reduced",
-        "dense", "band"), method ("auto", "exact", "bdf", "adams"), max_order, max_step, max_steps (coilspring.dynamics).
+        "dense", "band"), method ("auto", "exact", "bdf", "adams"), max_order, max_step, max_steps, free_intervals
+        (coilspring.dynamics).
         States are the free masses 1..N-2."""
         return simulate_partitioned(self.system, excitation, top=1, bottom=0, contacts=self.contacts,
                                     sample_rate=sample_rate, rtol=rtol, store_states=store_states, progress=progress,

@@ -91,10 +91,11 @@ def ride_profile(spec, speed: float, duration: float, half_wheelbase: float):
 
 def simulate_ride(bogie: Bogie, profile: TrackProfile, speed: float, duration: float, *, sample_rate: float = 2000.0,
                   rtol: float = 1e-5, method: str = "auto", progress=None, model: str = "", max_step: float = 0.0,
-                  block_steps: bool = True) -> RideResult:
+                  block_steps: bool = True, free_intervals: bool = True) -> RideResult:
     """Time-domain ride on the engine (exact integration between contact events by default).
     `max_step` > 0 caps the engine's step; `block_steps=False` makes the exact integrator step
-    one at a time (the same steps as the default block propagation; for checks)."""
+    one at a time (for checks); `free_intervals=False` makes it resolve the fastest mode in every
+    interval, also where no contact can change side (for checks)."""
     if not (np.isfinite(sample_rate) and sample_rate > 0):
         raise InvalidParameterError(f"--sample-rate: must be > 0 Hz, got {sample_rate}")
     lead, trail = rail_motions(profile, speed, duration, bogie.params.half_wheelbase)
@@ -112,6 +113,7 @@ def simulate_ride(bogie: Bogie, profile: TrackProfile, speed: float, duration: f
               _core.Drive(shapes[2], gravity.to_core())]
     options = _options(rtol, None, None, sample_rate, duration, "auto", method, 0, max_step, 50_000_000, False, None, None)
     options.block_steps = bool(block_steps)
+    options.free_intervals = bool(free_intervals)
     start = time.perf_counter()
     out = _core.simulate(bogie.system, drives, list(bogie.contacts), options, progress)
     wall = time.perf_counter() - start

@@ -164,6 +164,10 @@ struct SimulationOptions {
     // Method::exact: grid steps in one contact state are propagated in blocks by matrix products
     // (the same steps and event checks, results equal to round-off); false: one step at a time.
     bool block_steps = true;
+    // Method::exact with contacts: an output interval in which no contact can change side (a
+    // bound on every gap's excursion proves it) takes the drive's steps instead of steps that
+    // resolve the fastest mode (docs/chain.md, "Free intervals"); false: always resolved.
+    bool free_intervals = true;
     ProgressCallback progress;     // fraction of simulated time, stage "simulate"
 };
 

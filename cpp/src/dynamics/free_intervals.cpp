@@ -1,0 +1,227 @@
+// Free intervals of the exact integrator: output intervals taken in the steps the drive alone
+// needs, without resolving the contact state's fastest mode.
+//
+// With contacts, interval() takes steps that resolve the fastest mode (h |lambda|max <= pi/2), so
+// that the end-sign and Hermite checks cannot miss a contact that begins and ends inside a step.
+// Far from any contact that costs steps for nothing: a chain's closed-contact modes are ten times
+// faster than its open ones. An interval is free when a bound on every gap's excursion over it
+// proves that no contact can change side anywhere in it (not only at the step ends); then no
+// check inside is needed and the drive's steps suffice. The bound, per mode j over a step
+// (Re lambda_j <= 0, forcing f_j from the step's interpolant):
+//   |z_j(t) - z_j(t_s)| <= min(2, |lambda_j| h) |z_j(t_s) + f_j(t_s) / lambda_j| + h max|f_j - f_j(t_s)|,
+// and a contact's gap moves by at most sum_j |a_cj| dev_j plus |a_prescribed . shape_d| times the
+// drive's own excursion (from its order-0 interpolant, plus the interpolant's tolerance). The
+// step-by-step path (free_interval) and the blocks (run_free_block) test each interval the same
+// way, so both take the same steps.
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+
+#include "coilspring/common/errors.hpp"
+#include "dynamics/exact_integrator.hpp"
+#include "linalg/blas_products.hpp"
+
+namespace coilspring::detail {
+namespace {
+// |x| without hypot (std::abs and libstdc++'s std::norm call it): the bounds' hot loop.
+inline double modulus(std::complex<double> x) { return std::sqrt(x.real() * x.real() + x.imag() * x.imag()); }
+}  // namespace
+
+void ExactIntegrator::prepare_bounds(ContactState& cs) const {
+    if (cs.gap_abs.rows() == nc_ && cs.G_abs.rows() == cs.G.rows()) return;
+    const Eigen::Index K = cs.lambda.size();
+    cs.gap_abs.resize(nc_, K);
+    for (int c = 0; c < nc_; ++c)
+        for (Eigen::Index j = 0; j < K; ++j) cs.gap_abs(c, j) = std::hypot(cs.gaps(2 * c, 2 * j), cs.gaps(2 * c, 2 * j + 1));
+    cs.G_abs = cs.G.cwiseAbs();
+    cs.inv_lambda.resize(K);
+    for (Eigen::Index j = 0; j < K; ++j) cs.inv_lambda(j) = std::abs(cs.lambda(j)) > 0.0 ? 1.0 / cs.lambda(j) : 0.0;
+    cs.lambda4 = cs.lambda.cwiseAbs2().cwiseAbs2();
+    cs.lambda_abs = cs.lambda.cwiseAbs();
+    cs.stable = (cs.lambda.real().array() <= 0.0).all();
+}
+
+bool ExactIntegrator::free_applies(double dt) {
+    if (!nc_ || cubic_drives_ || !options_.free_intervals) return false;
+    prepare_bounds(*cs_);
+    return cs_->stable && drive_substeps_ < resolving(dt);
+}
+
+void ExactIntegrator::drive_reference(const double* coeff, Eigen::VectorXd& x_ref) const {
+    x_ref.setZero(nd_);
+    for (int d = 0; d < nd_; ++d)
+        if (value_signal_[d] >= 0) x_ref(d) = coeff[value_signal_[d]];
+}
+
+void ExactIntegrator::bound_intervals(const Eigen::MatrixXd& coeff, const Eigen::VectorXd& h, const Eigen::MatrixXcd& z,
+                                      Eigen::Index intervals, int S, Eigen::MatrixXd& running,
+                                      Eigen::MatrixXd& running_drive) {
+    const ContactState& cs = *cs_;
+    const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size()), steps = intervals * S;
+    drive_reference(coeff.col(0).data(), x_ref_);
+    // Per step: the spread of each signal's interpolant (sum of |c_i|, i >= 1: it bounds
+    // |u(t) - u(t_s)| over the step), the modal forcing at the step start G c_0 (one product on
+    // G as interleaved reals) and the bound of its variation |G| spread.
+    spreads_.resize(ns, steps);
+    for (Eigen::Index s = 0; s < steps; ++s)
+        for (Eigen::Index sig = 0; sig < ns; ++sig) {
+            double a = 0.0;
+            for (int i = 1; i < kNodes; ++i) a += std::abs(coeff(i * ns + sig, s));
+            spreads_(sig, s) = a;
+        }
+    forcing0_.resize(2 * K, steps), variations_.resize(K, steps);
+    if (ns) {
+        const Eigen::Map<const Eigen::MatrixXd> G(reinterpret_cast<const double*>(cs.G.data()), 2 * K, ns);
+        blas::multiply(forcing0_, G, coeff.topLeftCorner(ns, steps));
+        blas::multiply(variations_, cs.G_abs, spreads_);
+    } else {
+        forcing0_.setZero(), variations_.setZero();
+    }
+    running.resize(K, intervals), running_drive.resize(nd_, intervals);
+    dev_.setZero(K), dev_drive_.setZero(nd_);
+    const double* g0 = reinterpret_cast<const double*>(cs.g0.data());
+    const double* il = reinterpret_cast<const double*>(cs.inv_lambda.data());
+    const double* ref = reinterpret_cast<const double*>(z_.data());
+    for (Eigen::Index s = 0; s < steps; ++s) {
+        const double* z0 = reinterpret_cast<const double*>(s ? z.col(s - 1).data() : z_.data());
+        const double* f = forcing0_.col(s).data();
+        const double* v = variations_.col(s).data();
+        const double hs = h(s);
+        double* dev = dev_.data();
+        for (Eigen::Index j = 0; j < K; ++j) {
+            const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
+            const double speed = cs.lambda_abs(j);
+            double excursion;
+            if (speed > 0.0) {  // |e^{lambda r} - 1| |z0 + f0 / lambda| + h max|f - f0|
+                const double wr = z0[2 * j] + fr * il[2 * j] - fi * il[2 * j + 1];
+                const double wi = z0[2 * j + 1] + fr * il[2 * j + 1] + fi * il[2 * j];
+                excursion = std::min(2.0, speed * hs) * std::sqrt(wr * wr + wi * wi) + hs * v[j];
+            } else {  // z' = f: |z(t) - z0| <= h (|f0| + max|f - f0|)
+                excursion = hs * (std::sqrt(fr * fr + fi * fi) + v[j]);
+            }
+            const double dr = z0[2 * j] - ref[2 * j], di = z0[2 * j + 1] - ref[2 * j + 1];
+            dev[j] = std::max(dev[j], std::sqrt(dr * dr + di * di) + excursion);
+        }
+        for (int d = 0; d < nd_; ++d)
+            if (const int sig = value_signal_[d]; sig >= 0)
+                dev_drive_(d) = std::max(dev_drive_(d), std::abs(coeff(sig, s) - x_ref_(d)) + spreads_(sig, s) +
+                                                            signals_[sig].tolerance);
+        if ((s + 1) % S == 0) running.col(s / S) = dev_, running_drive.col(s / S) = dev_drive_;
+    }
+}
+
+void ExactIntegrator::contact_slack(const Eigen::VectorXd& dev, const Eigen::VectorXd& dev_drive, Eigen::VectorXd& slack) {
+    const ContactState& cs = *cs_;
+    Eigen::VectorXd& size = size_;
+    slack.noalias() = -(cs.gap_abs * dev);
+    z_abs_ = z_.cwiseAbs();
+    size.noalias() = cs.gap_abs * z_abs_;
+    for (int c = 0; c < nc_; ++c) {
+        double side = active_[c] ? -gaps_start_(2 * c) : gaps_start_(2 * c), scale = size(c) + std::abs(contacts_[c].gap0);
+        for (int d = 0; d < nd_; ++d) {
+            const double a = std::abs(ap_shape_(c, d));
+            if (a == 0.0) continue;
+            // No order-0 interpolant of this drive to bound its motion by: the contact is not
+            // provably clear.
+            if (value_signal_[d] < 0) side = -std::numeric_limits<double>::infinity();
+            slack(c) -= a * dev_drive(d), scale += a * std::abs(x_ref_(d));
+        }
+        // The margin covers the round-off of the gap's sum of terms of that size.
+        slack(c) += side - 1e-9 * scale;
+    }
+}
+
+bool ExactIntegrator::contacts_stay(const Eigen::VectorXd& dev, const Eigen::VectorXd& dev_drive) {
+    contact_slack(dev, dev_drive, slack_);
+    return (slack_.array() > 0.0).all();
+}
+
+// After resolved steps (S per interval, worst interpolation error ratio `worst`): the error
+// grows as h^6, so half the free intervals' substeps would pass where worst (S / (d / 2))^6 < 1/2.
+// Without this, free intervals refused once by the drive's error would never be tried again.
+void ExactIntegrator::relax_drive_substeps(int S, double worst) {
+    if (!nc_ || drive_substeps_ <= 1) return;
+    const double ratio = static_cast<double>(S) / (drive_substeps_ / 2);
+    if (worst * std::pow(ratio, kDegree + 1) < 0.5) drive_substeps_ /= 2;
+}
+
+bool ExactIntegrator::free_interval(double tk, double tk1, double dt) {
+    if (tk == free_refused_) {  // the block path found this interval not clear already
+        free_refused_ = std::numeric_limits<double>::quiet_NaN();
+        return false;
+    }
+    if (!free_applies(dt)) return false;
+    const int S = drive_substeps_;
+    while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= tk) ++next_break_;
+    if (next_break_ < breakpoints_.size() && breakpoints_[next_break_] < tk1) return false;
+    const Eigen::Index K = cs_->lambda.size(), P = kNodes * static_cast<Eigen::Index>(signals_.size());
+    free_coeff_.resize(P, S), free_h_.resize(S), free_z_.resize(K, S);
+    double worst = 0.0;
+    for (int i = 0; i < S; ++i) {
+        const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / S;
+        const double t1 = i + 1 == S ? tk1 : tk + (tk1 - tk) * (i + 1) / S;
+        const StepForcing& f = forcing(t0, t1);
+        if (f.error_ratio > 1.0) {  // the drive needs shorter steps: the next try takes them
+            drive_substeps_ = 2 * S;
+            return false;
+        }
+        worst = std::max(worst, f.error_ratio);
+        free_coeff_.col(i) = f.coeff, free_h_(i) = f.h;
+        apply(grid_weights(S, f.h), i ? Eigen::VectorXcd(free_z_.col(i - 1)) : z_, f.coeff, free_z1_);
+        free_z_.col(i) = free_z1_;
+    }
+    bound_intervals(free_coeff_, free_h_, free_z_, 1, S, free_running_, free_running_drive_);
+    if (!contacts_stay(free_running_.col(0), free_running_drive_.col(0))) return false;
+    if ((stats_.steps += S) > options_.max_steps)
+        throw SolverError("exact integrator: too much work: more than max_steps = " + std::to_string(options_.max_steps) +
+                          " steps, at t = " + std::to_string(tk) + " s");
+    stats_.last_step = (tk1 - tk) / S;
+    z_ = free_z_.col(S - 1);
+    motion_at(tk1, motion_);
+    gap_values(z_, motion_, gaps_start_);
+    if (S > 1 && worst < 1.0 / 128.0) drive_substeps_ = S / 2;  // halving divides the error by 2^6
+    return true;
+}
+
+// A block of free intervals: propagated as run_block's blocks are, then bounded from the block
+// start over all its steps (as watch_contacts does). When some contact is not provably clear
+// over the whole block, the longest clear run of whole intervals from its start is kept (the
+// bound grows with the intervals: bisection on the per-interval running bounds); 0 when none is.
+Eigen::Index ExactIntegrator::run_free_block(Eigen::Index k, double dt, SimulationOutput& out) {
+    (void)dt;
+    const int S = drive_substeps_;
+    const Eigen::Index samples = out.t.size();
+    const Eigen::Index max_intervals = std::min<Eigen::Index>(free_intervals_, samples - 1 - k);
+    bool halve_after = false;
+    Eigen::Index intervals = block_interpolants(k, S, max_intervals, false, 1, halve_after, out);
+    if (intervals == 0) return 0;
+    Block& b = block_;
+    propagate_block(grid_weights(S, b.h(0)), intervals * S);
+    bound_intervals(b.coeff, b.h, b.z, intervals, S, b.running, b.running_drive);
+    dev_ = b.running.col(intervals - 1), dev_drive_ = b.running_drive.col(intervals - 1);
+    Eigen::Index accepted = intervals;
+    if (!contacts_stay(dev_, dev_drive_)) {
+        Eigen::Index lo = 0, hi = intervals - 1;  // intervals [0, lo) clear; [0, hi] not
+        while (hi - lo > 0) {
+            const Eigen::Index mid = (lo + hi) / 2;  // is [0, mid] clear?
+            if (contacts_stay(b.running.col(mid), b.running_drive.col(mid))) lo = mid + 1;
+            else hi = mid;
+        }
+        accepted = lo;
+        halve_after = false;
+        free_intervals_ = std::max<Eigen::Index>(1, free_intervals_ / 4);
+        if (accepted == 0) {
+            free_refused_ = out.t(k);  // free_interval() would test interval k the same way
+            return 0;
+        }
+    } else {
+        free_intervals_ = std::min<Eigen::Index>(64, 2 * free_intervals_);
+    }
+    accept_block(accepted, S, out, k);
+    if (halve_after) drive_substeps_ = S / 2;
+    return accepted;
+}
+
+}  // namespace coilspring::detail
