@@ -9,6 +9,7 @@
 #include "coilspring/common/errors.hpp"
 #include "coilspring/linalg/sparse_eigen.hpp"
 #include "coilspring/linalg/symmetric_product.hpp"
+#include "linalg/blas_products.hpp"
 
 namespace coilspring {
 namespace {
@@ -206,11 +207,13 @@ void reduce(const SparseMatrix& Kii, const SparseMatrix& Mii, const SparseMatrix
     // M_hat = Phi^T M Phi by blocks: with MPsi = M_ii Psi + M_ib,
     //   M_bb^ = M_bb + M_ib^T Psi + Psi^T MPsi,  M_bq^ = MPsi^T Phi_N,  M_qq^ = I (normalisation).
     const Eigen::MatrixXd MPsi = symmetric_product(Mii, Psi) + Eigen::MatrixXd(Mib);
-    Eigen::MatrixXd Mbb = Mbb_in + Mib.transpose() * Psi + Psi.transpose() * MPsi;
+    // The tall inner products through BLAS (blas_products.hpp): Eigen's OpenMP product stalled
+    // here against OpenBLAS's spinning threads (4 s instead of 3 ms each at the fine mesh).
+    Eigen::MatrixXd Mbb = Mbb_in + Mib.transpose() * Psi + blas::at_b(Psi, MPsi);
     out.mass = Eigen::MatrixXd::Zero(nb + nq, nb + nq);
     out.mass.topLeftCorner(nb, nb) = 0.5 * (Mbb + Mbb.transpose());
     if (nq > 0) {
-        const Eigen::MatrixXd Mbq = MPsi.transpose() * modes.vectors;
+        const Eigen::MatrixXd Mbq = blas::at_b(MPsi, modes.vectors);
         out.mass.topRightCorner(nb, nq) = Mbq;
         out.mass.bottomLeftCorner(nq, nb) = Mbq.transpose();
     }
