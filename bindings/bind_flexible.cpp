@@ -63,7 +63,10 @@ void bind_flexible(py::module_& m) {
         .def_readonly("von_mises", &CyclicStress::von_mises)
         .def_readonly("max_principal", &CyclicStress::max_principal)
         .def_readonly("min_principal", &CyclicStress::min_principal);
-    m.def("cyclic_stress", &cyclic_stress, py::arg("amplitudes"), py::arg("phases") = 72);
+    m.def("cyclic_stress", &cyclic_stress, py::arg("amplitudes"), py::arg("phases") = 72,
+          py::call_guard<py::gil_scoped_release>());
+    m.def("cyclic_stress_of_states", &cyclic_stress_of_states, py::arg("stress_modes"), py::arg("states"),
+          py::arg("phases") = 72, py::call_guard<py::gil_scoped_release>());
 
     py::class_<HarmonicSolution>(m, "HarmonicSolution")
         .def_readonly("frequencies_hz", &HarmonicSolution::frequencies_hz)

@@ -82,6 +82,64 @@ def test_harmonic_matches_full_order_near_resonances(flex):
     assert abs(red.point[3]) > 10 * k
 
 
+def _s1_over_cycle(a, phi):
+    """Largest principal stress of Re(a e^{i phi}) for the 6 complex components a (numpy's
+    eigvalsh, an independent solver), one value per phase."""
+    s = np.real(a[None, :] * np.exp(1j * np.asarray(phi))[:, None])
+    t = np.empty((len(s), 3, 3))
+    t[:, 0, 0], t[:, 1, 1], t[:, 2, 2] = s[:, 0], s[:, 1], s[:, 2]
+    t[:, 0, 1] = t[:, 1, 0] = s[:, 3]
+    t[:, 1, 2] = t[:, 2, 1] = s[:, 4]
+    t[:, 0, 2] = t[:, 2, 0] = s[:, 5]
+    return np.linalg.eigvalsh(t)
+
+
+def test_harmonic_principal_peaks_against_a_dense_scan(flex):
+    # Independent reference: the reduced harmonic state from a dense numpy solve, the amplitudes
+    # at the points, s1 over 20 000 phases, then 2001 phases over the coarse step either side of
+    # every coarse peak within cos(pi / 20000) of the best: the reference B is within
+    # V (1 - cos(d / 2)) ~ 1e-14 V of the true peak V (d: the fine spacing). harmonic() promises
+    # B / (1 + 1e-12) <= R <= V (modal_stress.hpp), with eps-sized rounding of both eigen solvers
+    # (16 eps (|s| + p^2 / gap), p the deviatoric size).
+    f1 = flex.frequencies[0]
+    freqs = np.array([3.0, 0.97 * f1, f1, 1.5 * f1, 180.0])
+    h = flex.harmonic(freqs)
+    n, eta = flex.size, flex.loss_factor
+    held, top, _ = flex._prescribed()
+    free = np.arange(len(held), n)
+    eps = np.finfo(float).eps
+    coarse, fine = 20000, 1000
+    for j, fr in enumerate(freqs):
+        D = flex.stiffness * (1 + 1j * eta) - (2 * np.pi * fr) ** 2 * flex.mass
+        x = np.zeros(n, complex)
+        x[top] = 1.0
+        x[free] = -np.linalg.solve(D[np.ix_(free, free)], D[np.ix_(free, held)] @ x[held])
+        amplitudes = flex.point_stress_modes @ x
+        for p in range(len(flex.points)):
+            a = amplitudes[6 * p:6 * p + 6]
+            phi = 2 * np.pi * np.arange(coarse) / coarse
+            e = _s1_over_cycle(a, phi)
+            s1 = e[:, 2]
+            peaks = np.nonzero((s1 >= s1.max() * np.cos(np.pi / coarse)) & (s1 >= np.roll(s1, 1))
+                               & (s1 >= np.roll(s1, -1)))[0]
+            best, e_best = -np.inf, None
+            for k in peaks:
+                ef = _s1_over_cycle(a, phi[k] + 2 * np.pi / coarse * np.linspace(-1, 1, 2 * fine + 1))
+                i = np.argmax(ef[:, 2])
+                if ef[i, 2] > best:
+                    best, e_best = ef[i, 2], ef[i]
+            gap = min(e_best[2] - e_best[1], e_best[1] - e_best[0])
+            half_range = 0.5 * (e_best[2] - e_best[0])
+            allow = 16 * eps * (np.abs(e_best).max() + half_range ** 2 / max(gap, 1e-300))
+            R = h.stress["max_principal"][p, j]
+            assert best / (1 + 1e-12) - 2 * allow <= R <= (best + allow) / np.cos(np.pi / coarse / fine) + allow, \
+                (fr, p, R / best - 1)
+            assert h.stress["min_principal"][p, j] == -R
+    # The product with the stress modes is formed in C++: the same as forming it here.
+    with pytest.raises(InvalidParameterError, match="states"):
+        _core.cyclic_stress_of_states(flex.point_stress_modes, np.zeros((3, 2), complex), 24)
+
+
 def test_save_load_bit_identical(flex, tmp_path):
     path = flex.save(tmp_path / "flex.npz")
     back = FlexibleModel.load(path)

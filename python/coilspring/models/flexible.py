@@ -29,8 +29,8 @@ from coilspring.results import HarmonicResponse, Modes, SimulationResult, freque
 MASTER_DOFS = ("bottom_ux", "bottom_uy", "bottom_uz", "bottom_rx", "bottom_ry", "bottom_rz",
                "top_ux", "top_uy", "top_uz", "top_rx", "top_ry", "top_rz")
 BOTTOM_UZ, TOP_UZ = 2, 8
-#: Phases per cycle sampled for the principal-stress peaks of harmonic results (each sampled
-#: peak is then refined; modal_stress.hpp).
+#: Phases per cycle sampled for the principal-stress peaks of harmonic results (then refined
+#: until the peak is certified; modal_stress.hpp).
 CYCLE_SAMPLES = 24
 #: File format tag written by :meth:`FlexibleModel.save`.
 FILE_FORMAT = "coilspring.models.flexible/1"
@@ -305,8 +305,8 @@ class FlexibleModel:
         C = self.damping_matrix() if viscous else np.zeros((0, 0))
         p, top, bottom = self._prescribed()
         h = _core.harmonic_reduced(self.mass, self.stiffness, C, eta, p, top, bottom, f, progress)
-        amplitudes = self.point_stress_modes @ np.asarray(h.states)
-        cyc = _core.cyclic_stress(amplitudes, CYCLE_SAMPLES)
+        # Amplitudes = stress modes x states, formed in C++ (the states stay in place).
+        cyc = _core.cyclic_stress_of_states(self.point_stress_modes, h.states, CYCLE_SAMPLES)
         stress = {"von_mises": np.array(cyc.von_mises), "max_principal": np.array(cyc.max_principal),
                   "min_principal": np.array(cyc.min_principal)}
         return HarmonicResponse(frequencies=f, point=np.array(h.point), transfer=np.array(h.transfer), stress=stress)

@@ -29,17 +29,23 @@ Eigen::MatrixXd recovered_principal(const Eigen::MatrixXd& components);
 
 // Harmonic stress: complex amplitudes A (6 p x nf), physical stress Re(A e^{i phi}).
 // The peak of von Mises over one cycle is exact (largest eigenvalue of a 2 x 2 quadratic form).
-// The largest principal stress's peak is searched on `phases` equally spaced phases (rounded up
-// to even; one closed-form eigen solve gives two, as s(phi + pi) = -s(phi)), and every sampled
-// peak within cos(pi / phases) of the best is refined by Brent's method to 1e-6 rad: the result is
-// never below cos(pi / phases) of the true peak and equals it unless the envelope has two peaks
-// between neighbouring samples. The least principal stress's trough is minus that peak exactly
-// (s3(phi + pi) = -s1(phi)). Parallel over the columns (OpenMP).
+// The largest principal stress's peak R: `phases` samples per cycle (rounded up to even; one
+// closed-form eigen solve gives two, as s(phi + pi) = -s(phi)), then a branch and bound on the
+// envelope bound s1(phi) >= V cos(phi - phi*) (src/modal/cyclic_peak.hpp) until the true peak V
+// is certified: R <= V and V <= R (1 + 1e-12), up to the eigenvalue rounding, with no assumption
+// on the number of peaks; R >= V cos(pi / phases) always. (Envelopes nearly flat over a wide
+// phase range fall back to Brent's method on each sampled peak, to 1e-6 rad.) The least
+// principal stress's trough is minus that peak exactly (s3(phi + pi) = -s1(phi)). Parallel over
+// the columns (OpenMP).
 struct CyclicStress {
     Eigen::MatrixXd von_mises;      // p x nf, max over the cycle
     Eigen::MatrixXd max_principal;  // p x nf, max of s1 over the cycle
     Eigen::MatrixXd min_principal;  // p x nf, min of s3 over the cycle
 };
 CyclicStress cyclic_stress(const Eigen::MatrixXcd& amplitudes, int phases = 72);
+// The same for the amplitudes A = stress_modes (6 p x r, real) times states (r x nf, complex),
+// formed here (two real products) rather than by the caller.
+CyclicStress cyclic_stress_of_states(const Eigen::Ref<const Eigen::MatrixXd>& stress_modes,
+                                     const Eigen::Ref<const Eigen::MatrixXcd>& states, int phases = 72);
 
 }  // namespace coilspring
