@@ -125,6 +125,7 @@ CyclicStress cyclic_peaks(Eigen::Index np, Eigen::Index columns, int phases, con
 
 CyclicStress cyclic_stress(const Eigen::MatrixXcd& A, int phases) {
     if (A.rows() % 6 != 0) throw InvalidParameter("amplitudes", "needs 6 rows per point");
+    if (!A.allFinite()) throw InvalidParameter("amplitudes", "must be finite");
     return cyclic_peaks(A.rows() / 6, A.cols(), phases,
                         [&](Eigen::Index p, Eigen::Index k, Eigen::Matrix<double, 6, 1>& P, Eigen::Matrix<double, 6, 1>& Q) {
                             for (int c = 0; c < 6; ++c) P(c) = A(6 * p + c, k).real(), Q(c) = -A(6 * p + c, k).imag();
@@ -138,7 +139,9 @@ CyclicStress cyclic_stress_of_states(const Eigen::Ref<const Eigen::MatrixXd>& mo
         throw InvalidParameter("states", "must have " + std::to_string(modes.cols()) +
                                              " rows (one per stress mode), got " + std::to_string(states.rows()));
     // Two real products (the modes are real): A = modes states = re + i im.
+    if (!modes.allFinite()) throw InvalidParameter("stress_modes", "must be finite");
     const Eigen::MatrixXd re = modes * states.real(), im = modes * states.imag();
+    if (!re.allFinite() || !im.allFinite()) throw InvalidParameter("states", "must be finite");
     return cyclic_peaks(modes.rows() / 6, states.cols(), phases,
                         [&](Eigen::Index p, Eigen::Index k, Eigen::Matrix<double, 6, 1>& P, Eigen::Matrix<double, 6, 1>& Q) {
                             P = re.block<6, 1>(6 * p, k);

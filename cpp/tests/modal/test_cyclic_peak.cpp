@@ -156,4 +156,12 @@ TEST_CASE("cyclic stress of stress modes times states equals that of the product
     CHECK_THROWS_WITH(cyclic_stress_of_states(Eigen::MatrixXd::Zero(5, 7), states, 24),
                       Catch::Matchers::Contains("stress_modes"));
     CHECK_THROWS_WITH(cyclic_stress_of_states(modes, states, 6), Catch::Matchers::Contains("phases"));
+    // Non-finite input: a clear error, not a peak that silently skips the bad samples.
+    Eigen::MatrixXcd bad = states;
+    bad(3, 4) = cd(std::numeric_limits<double>::quiet_NaN(), 0.0);
+    CHECK_THROWS_WITH(cyclic_stress_of_states(modes, bad, 24), Catch::Matchers::Contains("states"));
+    Eigen::MatrixXd bad_modes = modes;
+    bad_modes(2, 1) = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH(cyclic_stress_of_states(bad_modes, states, 24), Catch::Matchers::Contains("stress_modes"));
+    CHECK_THROWS_WITH(cyclic_stress(modes.cast<cd>() * bad, 24), Catch::Matchers::Contains("amplitudes"));
 }
