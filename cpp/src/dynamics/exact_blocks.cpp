@@ -11,7 +11,8 @@
 // first step where a contact may have changed side (or where the drive's interpolant fails its
 // check, or a drive breakpoint lies inside) the block is cut at the start of that output
 // interval, and interval() does that interval step by step (event location, state switch). So
-// results equal the step-by-step path's to round-off (tests/test_ride_fast.py).
+// with every interval resolved (free_intervals off) results equal the step-by-step path's to
+// round-off (tests/test_ride_fast.py); free intervals (free_intervals.cpp) are tried first.
 #include <algorithm>
 #include <cmath>
 #include <string>

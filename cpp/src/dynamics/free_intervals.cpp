@@ -11,8 +11,9 @@
 //   |z_j(t) - z_j(t_s)| <= min(2, |lambda_j| h) |z_j(t_s) + f_j(t_s) / lambda_j| + h max|f_j - f_j(t_s)|,
 // and a contact's gap moves by at most sum_j |a_cj| dev_j plus |a_prescribed . shape_d| times the
 // drive's own excursion (from its order-0 interpolant, plus the interpolant's tolerance). The
-// step-by-step path (free_interval) and the blocks (run_free_block) test each interval the same
-// way, so both take the same steps.
+// step-by-step path (free_interval) bounds each interval from its start, the blocks
+// (run_free_block) bound from the block's start, so their steps may differ where a block is
+// refused; each is exact up to the drive's interpolant.
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -24,11 +25,6 @@
 #include "linalg/blas_products.hpp"
 
 namespace coilspring::detail {
-namespace {
-// |x| without hypot (std::abs and libstdc++'s std::norm call it): the bounds' hot loop.
-inline double modulus(std::complex<double> x) { return std::sqrt(x.real() * x.real() + x.imag() * x.imag()); }
-}  // namespace
-
 void ExactIntegrator::prepare_bounds(ContactState& cs) const {
     if (cs.gap_abs.rows() == nc_ && cs.G_abs.rows() == cs.G.rows()) return;
     const Eigen::Index K = cs.lambda.size();

@@ -105,7 +105,7 @@ void SpringElement::reset(double t0) {
     outputs_changed();
 }
 
-void SpringElement::set_seat_motion(const Eigen::VectorXd& x, const Eigen::VectorXd& v) {
+void SpringElement::set_seat_motion(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v) {
     const Eigen::Index m = seat_dof_count();
     if (x.size() != m) throw InvalidParameter("seat displacement", "must have " + std::to_string(m) + " entries");
     if (v.size() != m) throw InvalidParameter("seat velocity", "must have " + std::to_string(m) + " entries");

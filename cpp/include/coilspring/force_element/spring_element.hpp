@@ -51,7 +51,7 @@ public:
     void reset(double t0 = 0.0);
     // Seat displacement and velocity at the end of the next step (seat_dof_count() each);
     // before reset(), the motion at the start time.
-    void set_seat_motion(const Eigen::VectorXd& x, const Eigen::VectorXd& v);
+    void set_seat_motion(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v);
     // Advances from t (= time(), to 1e-9 relative) to t + h, h > 0.
     void do_step(double t, double h);
     double time() const { return fitted_ ? fitted_->time() : stepper_->time(); }
