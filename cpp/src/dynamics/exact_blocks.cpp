@@ -231,19 +231,12 @@ void ExactIntegrator::watch_contacts(Eigen::Index steps) {
 void ExactIntegrator::record_block(Eigen::Index k, Eigen::Index intervals, int substeps, SimulationOutput& out) {
     Block& b = block_;
     const Eigen::Index K = cs_->lambda.size();
-    auto rows = b.reaction_rows.find(cs_);
-    if (rows == b.reaction_rows.end()) {
-        Eigen::MatrixXd R(m_, 2 * K);
-        for (Eigen::Index j = 0; j < K; ++j) R.col(2 * j) = cs_->Rz.col(j).real(), R.col(2 * j + 1) = -cs_->Rz.col(j).imag();
-        rows = b.reaction_rows.emplace(cs_, std::move(R)).first;
-    }
     b.samples.resize(2 * K, intervals);
     for (Eigen::Index i = 0; i < intervals; ++i) {
         const Eigen::Index s = (i + 1) * substeps - 1;
         b.samples.col(i) = Eigen::Map<const Eigen::VectorXd>(reinterpret_cast<const double*>(b.z.col(s).data()), 2 * K);
     }
-    b.reactions.resize(m_, intervals);
-    blas::multiply(b.reactions, rows->second, b.samples);
+    b.reactions = blas::at_b(cs_->Rz_reals, b.samples);
     Eigen::VectorXd& u = u_;
     Eigen::VectorXd& x = x_;
     u.resize(3 * nd_);

@@ -459,18 +459,19 @@ void ExactIntegrator::step(double t0, double h) {
 
 void ExactIntegrator::reactions(double t, Eigen::VectorXd& R) {
     motion_at(t, motion_);
-    u_.resize(3 * nd_);
-    for (int d = 0; d < nd_; ++d)
-        u_(3 * d) = motion_[d].value, u_(3 * d + 1) = motion_[d].velocity, u_(3 * d + 2) = motion_[d].acceleration;
-    R = cs_->R0;
-    R.noalias() += cs_->Ru * u_;
-    // Re(Rz z) by hand: no complex temporary (the force element asks for it every step).
-    const Eigen::Index K = z_.size();
-    for (Eigen::Index j = 0; j < K; ++j) {
-        const double zr = z_(j).real(), zi = z_(j).imag();
-        const std::complex<double>* col = cs_->Rz.col(j).data();
-        for (Eigen::Index r = 0; r < m_; ++r) R(r) += col[r].real() * zr - col[r].imag() * zi;
+    // R0 + Ru u by hand: a handful of drives (a BLAS call costs more than the sum itself; the
+    // force element asks for it every step).
+    R.resize(m_);
+    for (Eigen::Index r = 0; r < m_; ++r) {
+        double acc = cs_->R0(r);
+        for (int d = 0; d < nd_; ++d)
+            acc += cs_->Ru(r, 3 * d) * motion_[d].value + cs_->Ru(r, 3 * d + 1) * motion_[d].velocity +
+                   cs_->Ru(r, 3 * d + 2) * motion_[d].acceleration;
+        R(r) = acc;
     }
+    // Re(Rz z): one contiguous dot product per reaction on z as interleaved reals.
+    const Eigen::Map<const Eigen::VectorXd> zr = as_reals(z_);
+    for (Eigen::Index r = 0; r < m_; ++r) R(r) += cs_->Rz_reals.col(r).dot(zr);
 }
 
 Eigen::VectorXd ExactIntegrator::free_displacement() const { return (cs_->Vq * z_).real(); }

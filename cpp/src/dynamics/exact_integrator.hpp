@@ -161,7 +161,6 @@ private:
         Eigen::MatrixXcd z;          // kept x steps: state at each step end
         Eigen::MatrixXd gaps;        // 2 contacts x steps: gap and rate at each step end
         Eigen::MatrixXd samples, reactions;
-        std::map<const ContactState*, Eigen::MatrixXd> reaction_rows;  // m x 2 kept: Re(Rz z) on reals
         std::vector<int> watched;    // contacts that may change side in the block
         Eigen::MatrixXd watched_rows; // their gap and rate rows
         Eigen::MatrixXd running, running_drive;  // free blocks: bounds from the block start after each interval

@@ -156,6 +156,9 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
     const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
     const Eigen::MatrixXd Rq = Kq_reaction - Mpf * MinvK, Rv = sys_.C_fp.transpose() - Mpf * MinvC;
     cs.Rz = Rq.cast<cplx>() * cs.Vq + Rv.cast<cplx>() * cs.Vv;
+    cs.Rz_reals.resize(2 * K_modes, m_);
+    for (Eigen::Index j = 0; j < K_modes; ++j)
+        cs.Rz_reals.row(2 * j) = cs.Rz.col(j).real().transpose(), cs.Rz_reals.row(2 * j + 1) = -cs.Rz.col(j).imag().transpose();
     for (int d = 0; d < nd_; ++d) {
         const Eigen::VectorXd& shape = drives_[d].shape;
         Ru.col(3 * d) += sys_.K_pp * shape + Mpf * mass_.solve(Eigen::VectorXd(-(sys_.K_fp * shape) + contact_drive.col(d)));
