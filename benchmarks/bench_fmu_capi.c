@@ -1,7 +1,9 @@
 /* Driver of benchmarks/bench_fmu.py: steps a reduced-model file through the C ABI with a
  * linear 1-200 Hz sine sweep of the top seat (amplitude A, installed deflection D) at a
  * communication rate fs for a duration T, and prints the best CPU and wall time of `repeat`
- * runs (CPU time is the figure to trust on a shared machine). */
+ * runs (CPU time is the figure to trust on a shared machine). The sweep's samples are computed
+ * before the clock starts: the timed loop is the element's calls only (a sin and a cos per
+ * step would otherwise be a tenth of a cheap element's step). */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stdio.h>
@@ -41,6 +43,13 @@ int main(int argc, char** argv) {
     double* S = calloc(7 * (P ? P : 1), sizeof(double));
     const long n = (long)llround(T * fs);
     const double h = 1.0 / fs, f0 = 1.0, f1 = 200.0, pi = 3.14159265358979323846;
+    double *xs = malloc((n + 1) * sizeof(double)), *vs = malloc((n + 1) * sizeof(double));
+    for (long k = 1; k <= n; ++k) {
+        const double tk = k * h, phase = 2 * pi * (f0 * tk + 0.5 * (f1 - f0) / T * tk * tk);
+        const double fade = tk < 0.1 ? sin(pi * tk / 0.2) * sin(pi * tk / 0.2) : 1.0;
+        xs[k] = A * fade * sin(phase);
+        vs[k] = A * fade * 2 * pi * (f0 + (f1 - f0) / T * tk) * cos(phase); /* fade's slope left out */
+    }
     double best = 1e300, best_wall = 1e300, checksum = 0.0;
     int closed = 0;
     for (int r = 0; r < repeat; ++r) {
@@ -52,10 +61,7 @@ int main(int argc, char** argv) {
         double t = 0.0;
         checksum = 0.0;
         for (long k = 1; k <= n; ++k) {
-            const double tk = k * h, phase = 2 * pi * (f0 * tk + 0.5 * (f1 - f0) / T * tk * tk);
-            const double fade = tk < 0.1 ? sin(pi * tk / 0.2) * sin(pi * tk / 0.2) : 1.0;
-            x[top] = A * fade * sin(phase);
-            v[top] = A * fade * 2 * pi * (f0 + (f1 - f0) / T * tk) * cos(phase);  /* fade's slope left out */
+            x[top] = xs[k], v[top] = vs[k];
             cs_element_set_seat_motion(e, x, v);
             if (cs_element_do_step(e, t, h) != CS_OK) {
                 fprintf(stderr, "step %ld: %s\n", k, cs_last_error());
@@ -75,5 +81,6 @@ int main(int argc, char** argv) {
     cs_element_contact_events(e, &events);
     printf("%.9f %.9f %ld %.6g %ld\n", best, best_wall, n, checksum, events);
     cs_element_free(e);
+    free(xs), free(vs), free(x), free(v), free(F), free(S);
     return 0;
 }

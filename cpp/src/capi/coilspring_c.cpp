@@ -20,7 +20,8 @@ thread_local std::string last_error;
 template <class F> cs_status guarded(F&& f) {
     try {
         f();
-        last_error.clear();
+        // A success leaves the last failure's message (cs_last_error: "the last failed call"):
+        // not touching the thread-local string keeps a TLS lookup off every step.
         return CS_OK;
     } catch (const coilspring::InvalidParameter& e) {
         last_error = e.what();

@@ -137,8 +137,9 @@ void SpringElement::do_step(double t, double h) {
 
 const Eigen::VectorXd& SpringElement::seat_forces() {
     if (!forces_valid_) {
-        if (fitted_) forces_ = -fitted_->reactions();
-        else forces_ = -stepper_->reactions_now();
+        if (fitted_) fitted_->reactions(forces_);
+        else forces_ = stepper_->reactions_now();
+        forces_ = -forces_;  // in place: no allocation
         forces_valid_ = true;
     }
     return forces_;

@@ -48,6 +48,9 @@ StateSpaceStepper::StateSpaceStepper(const ReducedModel& model_in) {
     m_ = S.K_pp.rows();
     poles_ = model.state_space.poles, input_ = model.state_space.input, output_ = model.state_space.output;
     K_ = S.K_pp, C_ = S.C_pp, M_ = S.M_pp;
+    output_reals_.resize(2 * poles_.size(), m_);  // Re(output x) = output_reals^T x as interleaved reals
+    for (Eigen::Index j = 0; j < poles_.size(); ++j)
+        output_reals_.row(2 * j) = output_.col(j).real().transpose(), output_reals_.row(2 * j + 1) = -output_.col(j).imag().transpose();
     x_ = Eigen::VectorXcd::Zero(poles_.size());
     for (Eigen::VectorXcd& w : w_) w.resize(poles_.size());
     decay_.resize(poles_.size());
@@ -78,6 +81,17 @@ void StateSpaceStepper::set_weights(double h) {
         w_[2](j) = 3.0 * I2 - 2.0 * I3;            // of u(t + h)  (h01 = 3 s^2 - 2 s^3)
         w_[3](j) = h * (I3 - I2);                  // of u'(t + h) (h11 = s^3 - s^2, times h)
     }
+    // The weights times the input rows, as interleaved (re, im) reals: column k m + i gives every
+    // state's share of seat DOF i's datum k (x0, v0, x1, v1), so that a step is 4 m contiguous
+    // axpy's of 2 K (vectorised) after the decay.
+    const Eigen::Index K = poles_.size();
+    input_weights_.resize(2 * K, 4 * m_);
+    for (int k = 0; k < 4; ++k)
+        for (Eigen::Index i = 0; i < m_; ++i)
+            for (Eigen::Index j = 0; j < K; ++j) {
+                const cd v = w_[k](j) * input_(j, i);
+                input_weights_(2 * j, k * m_ + i) = v.real(), input_weights_(2 * j + 1, k * m_ + i) = v.imag();
+            }
     h_weights_ = h;
 }
 
@@ -86,21 +100,43 @@ void StateSpaceStepper::step(double h, const Eigen::VectorXd& x1, const Eigen::V
     if (x1.size() != m_ || v1.size() != m_) throw InvalidParameter("seat motion", "needs one entry per seat DOF");
     if (h != h_weights_) set_weights(h);
     const Eigen::Index K = poles_.size();
+    // In real arithmetic on the interleaved (re, im) parts (std::complex's product guards against
+    // NaN on every multiply): the decay, then each seat datum's weighted input.
+    double* x = reinterpret_cast<double*>(x_.data());
+    const double* d = reinterpret_cast<const double*>(decay_.data());
     for (Eigen::Index j = 0; j < K; ++j) {
-        double u0 = 0.0, du0 = 0.0, u1 = 0.0, du1 = 0.0;
-        for (Eigen::Index i = 0; i < m_; ++i) {
-            const double b = input_(j, i);
-            u0 += b * x1_(i), du0 += b * v1_(i), u1 += b * x1(i), du1 += b * v1(i);
-        }
-        x_(j) = decay_(j) * x_(j) + w_[0](j) * u0 + w_[1](j) * du0 + w_[2](j) * u1 + w_[3](j) * du1;
+        const double xr = x[2 * j], xi = x[2 * j + 1], dr = d[2 * j], di = d[2 * j + 1];
+        x[2 * j] = dr * xr - di * xi, x[2 * j + 1] = dr * xi + di * xr;
     }
+    const double* data[4] = {x1_.data(), v1_.data(), x1.data(), v1.data()};
+    for (int k = 0; k < 4; ++k)
+        for (Eigen::Index i = 0; i < m_; ++i) {
+            const double c = data[k][i];
+            if (c == 0.0) continue;
+            const double* col = input_weights_.col(k * m_ + i).data();
+            for (Eigen::Index r = 0; r < 2 * K; ++r) x[r] += col[r] * c;
+        }
     t0_ = time(), h_ = h;
     x0_ = x1_, v0_ = v1_, x1_ = x1, v1_ = v1;
 }
 
 Eigen::VectorXd StateSpaceStepper::reactions() const {
-    const Eigen::VectorXd a = (6.0 * (x0_ - x1_) + h_ * (2.0 * v0_ + 4.0 * v1_)) / (h_ * h_);
-    return (output_ * x_).real() + K_ * x1_ + C_ * v1_ + M_ * a;
+    Eigen::VectorXd R;
+    reactions(R);
+    return R;
+}
+
+void StateSpaceStepper::reactions(Eigen::VectorXd& R) const {
+    // Re(C x) + K x1 + C v1 + M a by hand: a few seat DOFs and states, no temporaries.
+    accel_.resize(m_);
+    for (Eigen::Index i = 0; i < m_; ++i) accel_(i) = (6.0 * (x0_(i) - x1_(i)) + h_ * (2.0 * v0_(i) + 4.0 * v1_(i))) / (h_ * h_);
+    R.resize(m_);
+    const Eigen::Map<const Eigen::VectorXd> xr(reinterpret_cast<const double*>(x_.data()), 2 * x_.size());
+    for (Eigen::Index r = 0; r < m_; ++r) {
+        double acc = output_reals_.col(r).dot(xr);
+        for (Eigen::Index i = 0; i < m_; ++i) acc += K_(r, i) * x1_(i) + C_(r, i) * v1_(i) + M_(r, i) * accel_(i);
+        R(r) = acc;
+    }
 }
 
 Eigen::MatrixXd StateSpaceStepper::static_stiffness() const {

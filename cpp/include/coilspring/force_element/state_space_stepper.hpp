@@ -35,8 +35,10 @@ public:
     double time() const { return t0_ + h_; }
     const Eigen::VectorXd& prescribed_displacement() const { return x1_; }
     const Eigen::VectorXd& prescribed_velocity() const { return v1_; }
-    // R at the current time (the acceleration term from the last step's cubic).
+    // R at the current time (the acceleration term from the last step's cubic); the second form
+    // writes into R without allocating (the force element asks every step).
     Eigen::VectorXd reactions() const;
+    void reactions(Eigen::VectorXd& R) const;
     // d R / d x in static equilibrium: K_pp - Re sum_j c_j b_j^T / p_j (the fit's K(0)).
     Eigen::MatrixXd static_stiffness() const;
 
@@ -54,9 +56,12 @@ private:
     Eigen::MatrixXd K_, C_, M_;      // direct terms (m x m)
     Eigen::VectorXcd x_;             // modal states
     Eigen::VectorXcd decay_, w_[4];  // e^(p h) and the Hermite weights for the current h
+    Eigen::MatrixXd input_weights_;  // 2 K x 4 m: w_k(j) input_(j, i) as interleaved reals
+    Eigen::MatrixXd output_reals_;   // 2 K x m: Re(output_ x) = output_reals_^T x on interleaved reals
     double h_weights_ = -1.0;
     double t0_ = 0.0, h_ = 1.0;
     Eigen::VectorXd x0_, v0_, x1_, v1_;
+    mutable Eigen::VectorXd accel_;  // reactions(): the seat acceleration at the step's end
 };
 
 }  // namespace coilspring
