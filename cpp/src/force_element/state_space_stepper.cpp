@@ -82,8 +82,8 @@ void StateSpaceStepper::set_weights(double h) {
         w_[3](j) = h * (I3 - I2);                  // of u'(t + h) (h11 = s^3 - s^2, times h)
     }
     // The weights times the input rows, as interleaved (re, im) reals: column k m + i gives every
-    // state's share of seat DOF i's datum k (x0, v0, x1, v1), so that a step is 4 m contiguous
-    // axpy's of 2 K (vectorised) after the decay.
+    // state's share of seat DOF i's datum k (x0, v0, x1, v1), so that a step is one vectorised
+    // pass over the states per moving seat DOF after the decay.
     const Eigen::Index K = poles_.size();
     input_weights_.resize(2 * K, 4 * m_);
     for (int k = 0; k < 4; ++k)
@@ -101,21 +101,24 @@ void StateSpaceStepper::step(double h, const Eigen::VectorXd& x1, const Eigen::V
     if (h != h_weights_) set_weights(h);
     const Eigen::Index K = poles_.size();
     // In real arithmetic on the interleaved (re, im) parts (std::complex's product guards against
-    // NaN on every multiply): the decay, then each seat datum's weighted input.
+    // NaN on every multiply): the decay, then the seat motion's weighted input.
     double* x = reinterpret_cast<double*>(x_.data());
     const double* d = reinterpret_cast<const double*>(decay_.data());
     for (Eigen::Index j = 0; j < K; ++j) {
         const double xr = x[2 * j], xi = x[2 * j + 1], dr = d[2 * j], di = d[2 * j + 1];
         x[2 * j] = dr * xr - di * xi, x[2 * j + 1] = dr * xi + di * xr;
     }
-    const double* data[4] = {x1_.data(), v1_.data(), x1.data(), v1.data()};
-    for (int k = 0; k < 4; ++k)
-        for (Eigen::Index i = 0; i < m_; ++i) {
-            const double c = data[k][i];
-            if (c == 0.0) continue;
-            const double* col = input_weights_.col(k * m_ + i).data();
-            for (Eigen::Index r = 0; r < 2 * K; ++r) x[r] += col[r] * c;
-        }
+    // Each moving seat DOF's four data in one pass over the states (x read and written once).
+    const Eigen::Index n = 2 * K;
+    for (Eigen::Index i = 0; i < m_; ++i) {
+        const double c0 = x1_(i), c1 = v1_(i), c2 = x1(i), c3 = v1(i);
+        if (c0 == 0.0 && c1 == 0.0 && c2 == 0.0 && c3 == 0.0) continue;
+        const double* w0 = input_weights_.col(i).data();
+        const double* w1 = input_weights_.col(m_ + i).data();
+        const double* w2 = input_weights_.col(2 * m_ + i).data();
+        const double* w3 = input_weights_.col(3 * m_ + i).data();
+        for (Eigen::Index r = 0; r < n; ++r) x[r] += w0[r] * c0 + w1[r] * c1 + w2[r] * c2 + w3[r] * c3;
+    }
     t0_ = time(), h_ = h;
     x0_ = x1_, v0_ = v1_, x1_ = x1, v1_ = v1;
 }
