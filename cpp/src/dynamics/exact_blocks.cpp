@@ -37,7 +37,7 @@ Eigen::Index ExactIntegrator::run_block(Eigen::Index k, double dt, SimulationOut
     if (dt != grid_interval_ || k + 2 > samples) return 0;  // interval() sets up the grid weights first
     if (free_applies(dt)) {
         // Free intervals first (free_intervals.cpp); where they are refused, resolved steps.
-        if (const Eigen::Index done = run_free_block(k, dt, out)) return done;
+        if (const Eigen::Index done = run_free_block(k, out)) return done;
     }
     const int S = std::max(substeps_, resolving(dt));
     const Eigen::Index max_intervals = std::min<Eigen::Index>(block_intervals_, samples - 1 - k);
@@ -114,8 +114,8 @@ Eigen::Index ExactIntegrator::block_interpolants(Eigen::Index k, int S, Eigen::I
         bool ok = true;
         double worst = 0.0;
         for (int i = 0; i < S && ok; ++i) {
-            const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / S;
-            const double t1 = i + 1 == S ? tk1 : tk + (tk1 - tk) * (i + 1) / S;
+            double t0, t1;
+            substep_ends(tk, tk1, i, S, t0, t1);
             while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= t0) ++next_break_;
             if (next_break_ < breakpoints_.size() && breakpoints_[next_break_] < t1) {
                 ok = false;  // a signal's derivative jumps inside: interval() splits the step there

@@ -359,19 +359,12 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
 
 void ExactIntegrator::record(Eigen::Index k, SimulationOutput& out) {
     const double t = out.t(k);
-    motion_at(t, motion_);
-    Eigen::VectorXd &u = u_, &x = x_;
-    u.resize(3 * nd_), x.setZero(m_);
-    for (int d = 0; d < nd_; ++d) {
-        u(3 * d) = motion_[d].value, u(3 * d + 1) = motion_[d].velocity, u(3 * d + 2) = motion_[d].acceleration;
-        x += drives_[d].shape * motion_[d].value;
-    }
+    reactions(t, reaction_);  // also leaves the drives' motion at t in motion_
+    out.reactions.row(k) = reaction_.transpose();
+    Eigen::VectorXd& x = x_;
+    x.setZero(m_);
+    for (int d = 0; d < nd_; ++d) x += drives_[d].shape * motion_[d].value;
     out.prescribed.row(k) = x.transpose();
-    for (Eigen::Index r = 0; r < m_; ++r) {
-        double acc = cs_->R0(r) + cs_->Ru.row(r).dot(u);
-        for (Eigen::Index j = 0; j < z_.size(); ++j) acc += (cs_->Rz(r, j) * z_(j)).real();
-        out.reactions(k, r) = acc;
-    }
     out.frequency(k) = nd_ ? drives_[0].motion->frequency(t) : 0.0;
     if (options_.store_states) {
         out.states.row(k) = (cs_->Vq * z_).real().transpose();
@@ -401,8 +394,8 @@ void ExactIntegrator::interval(double tk, double tk1, double dt) {
     int& substeps = substeps_;
     double worst = 0.0;
     for (int i = 0; i < substeps;) {
-        const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / substeps;
-        const double t1 = i + 1 == substeps ? tk1 : tk + (tk1 - tk) * (i + 1) / substeps;
+        double t0, t1;
+        substep_ends(tk, tk1, i, substeps, t0, t1);
         while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= t0) ++next_break_;
         if (next_break_ < breakpoints_.size() && breakpoints_[next_break_] < t1) {
             // A jump in a signal's derivative: the interpolant must not straddle it.

@@ -66,6 +66,11 @@ public:
 
 private:
     int resolving(double dt) const;
+    // Ends of substep i of S of [tk, tk1]; the outer ends are tk and tk1 exactly.
+    static void substep_ends(double tk, double tk1, int i, int S, double& t0, double& t1) {
+        t0 = i == 0 ? tk : tk + (tk1 - tk) * i / S;
+        t1 = i + 1 == S ? tk1 : tk + (tk1 - tk) * (i + 1) / S;
+    }
     void interval(double tk, double tk1, double dt);
     ContactState& state_for(const std::vector<char>& active);
     StepWeights weights(const ContactState& cs, double h) {
@@ -127,7 +132,7 @@ private:
     // step-by-step path (free_interval) and the blocks (run_free_block) make the same decision
     // per interval.
     bool free_interval(double tk, double tk1, double dt);
-    Eigen::Index run_free_block(Eigen::Index k, double dt, SimulationOutput& out);
+    Eigen::Index run_free_block(Eigen::Index k, SimulationOutput& out);
     bool free_applies(double dt);
     void relax_drive_substeps(int S, double worst);
     // The bounds' per-state data (ContactState::gap_abs, G_abs, inv_lambda, stable).
@@ -172,7 +177,7 @@ private:
     double free_refused_ = std::numeric_limits<double>::quiet_NaN();  // interval start the free test refused
     std::vector<int> value_signal_;          // per drive: its order-0 signal, or -1
     Eigen::VectorXd dev_, dev_drive_, x_ref_, size_, slack_, z_abs_;  // the bounds' work space
-    Eigen::VectorXcd free_z1_;
+    Eigen::VectorXcd free_z0_, free_z1_;     // free_interval(): a substep's end, the previous one's
     Eigen::MatrixXd free_coeff_, spreads_, forcing0_, variations_, free_running_, free_running_drive_;
     Eigen::VectorXd free_h_;
     Eigen::MatrixXcd free_z_;
@@ -209,7 +214,7 @@ private:
     };
     std::vector<Crossing> candidates_;                     // a step's crossings
     std::vector<char> located_;
-    Eigen::VectorXd u_, x_;                               // record(): drive signals, prescribed motion
+    Eigen::VectorXd u_, x_, reaction_;                    // drive signals, prescribed motion, record()'s reactions
     Eigen::Matrix<double, 4, Eigen::Dynamic> cubic_;      // step_cubic(): monomial coefficients per drive
     std::vector<MotionSample> cubic_start_, cubic_end_;   // step_cubic(): motion at the substep ends
     double cached_t_ = std::numeric_limits<double>::quiet_NaN();

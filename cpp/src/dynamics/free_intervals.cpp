@@ -156,8 +156,8 @@ bool ExactIntegrator::free_interval(double tk, double tk1, double dt) {
     free_coeff_.resize(P, S), free_h_.resize(S), free_z_.resize(K, S);
     double worst = 0.0;
     for (int i = 0; i < S; ++i) {
-        const double t0 = i == 0 ? tk : tk + (tk1 - tk) * i / S;
-        const double t1 = i + 1 == S ? tk1 : tk + (tk1 - tk) * (i + 1) / S;
+        double t0, t1;
+        substep_ends(tk, tk1, i, S, t0, t1);
         const StepForcing& f = forcing(t0, t1);
         if (f.error_ratio > 1.0) {  // the drive needs shorter steps: the next try takes them
             drive_substeps_ = 2 * S;
@@ -165,8 +165,9 @@ bool ExactIntegrator::free_interval(double tk, double tk1, double dt) {
         }
         worst = std::max(worst, f.error_ratio);
         free_coeff_.col(i) = f.coeff, free_h_(i) = f.h;
-        apply(grid_weights(S, f.h), i ? Eigen::VectorXcd(free_z_.col(i - 1)) : z_, f.coeff, free_z1_);
-        free_z_.col(i) = free_z1_;
+        apply(grid_weights(S, f.h), i ? free_z1_ : z_, f.coeff, free_z0_);  // free_z1_: substep i - 1's end
+        free_z_.col(i) = free_z0_;
+        free_z1_.swap(free_z0_);
     }
     bound_intervals(free_coeff_, free_h_, free_z_, 1, S, free_running_, free_running_drive_);
     if (!contacts_stay(free_running_.col(0), free_running_drive_.col(0))) return false;
@@ -185,8 +186,7 @@ bool ExactIntegrator::free_interval(double tk, double tk1, double dt) {
 // start over all its steps (as watch_contacts does). When some contact is not provably clear
 // over the whole block, the longest clear run of whole intervals from its start is kept (the
 // bound grows with the intervals: bisection on the per-interval running bounds); 0 when none is.
-Eigen::Index ExactIntegrator::run_free_block(Eigen::Index k, double dt, SimulationOutput& out) {
-    (void)dt;
+Eigen::Index ExactIntegrator::run_free_block(Eigen::Index k, SimulationOutput& out) {
     const int S = drive_substeps_;
     const Eigen::Index samples = out.t.size();
     const Eigen::Index max_intervals = std::min<Eigen::Index>(free_intervals_, samples - 1 - k);

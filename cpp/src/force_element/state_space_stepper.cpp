@@ -52,7 +52,6 @@ StateSpaceStepper::StateSpaceStepper(const ReducedModel& model_in) {
     for (Eigen::Index j = 0; j < poles_.size(); ++j)
         output_reals_.row(2 * j) = output_.col(j).real().transpose(), output_reals_.row(2 * j + 1) = -output_.col(j).imag().transpose();
     x_ = Eigen::VectorXcd::Zero(poles_.size());
-    for (Eigen::VectorXcd& w : w_) w.resize(poles_.size());
     decay_.resize(poles_.size());
     start(0.0, Eigen::VectorXd::Zero(m_), Eigen::VectorXd::Zero(m_));
 }
@@ -70,16 +69,18 @@ void StateSpaceStepper::start(double t, const Eigen::VectorXd& x, const Eigen::V
 
 void StateSpaceStepper::set_weights(double h) {
     cd phi[5];
+    Eigen::VectorXcd w[4];  // the Hermite data's weights per state
+    for (Eigen::VectorXcd& wk : w) wk.resize(poles_.size());
     for (Eigen::Index j = 0; j < poles_.size(); ++j) {
         const cd z = poles_(j) * h;
         phi_1_to_4(z, phi);
         decay_(j) = std::exp(z);
         // I_n = integral_0^h e^(p (h - tau)) (tau / h)^n dtau = n! h phi_(n+1)(p h)
         const cd I0 = h * phi[1], I1 = h * phi[2], I2 = 2.0 * h * phi[3], I3 = 6.0 * h * phi[4];
-        w_[0](j) = I0 - 3.0 * I2 + 2.0 * I3;       // of u(t)      (h00 = 1 - 3 s^2 + 2 s^3)
-        w_[1](j) = h * (I1 - 2.0 * I2 + I3);       // of u'(t)     (h10 = s - 2 s^2 + s^3, times h)
-        w_[2](j) = 3.0 * I2 - 2.0 * I3;            // of u(t + h)  (h01 = 3 s^2 - 2 s^3)
-        w_[3](j) = h * (I3 - I2);                  // of u'(t + h) (h11 = s^3 - s^2, times h)
+        w[0](j) = I0 - 3.0 * I2 + 2.0 * I3;       // of u(t)      (h00 = 1 - 3 s^2 + 2 s^3)
+        w[1](j) = h * (I1 - 2.0 * I2 + I3);       // of u'(t)     (h10 = s - 2 s^2 + s^3, times h)
+        w[2](j) = 3.0 * I2 - 2.0 * I3;            // of u(t + h)  (h01 = 3 s^2 - 2 s^3)
+        w[3](j) = h * (I3 - I2);                  // of u'(t + h) (h11 = s^3 - s^2, times h)
     }
     // The weights times the input rows, as interleaved (re, im) reals: column k m + i gives every
     // state's share of seat DOF i's datum k (x0, v0, x1, v1), so that a step is one vectorised
@@ -89,7 +90,7 @@ void StateSpaceStepper::set_weights(double h) {
     for (int k = 0; k < 4; ++k)
         for (Eigen::Index i = 0; i < m_; ++i)
             for (Eigen::Index j = 0; j < K; ++j) {
-                const cd v = w_[k](j) * input_(j, i);
+                const cd v = w[k](j) * input_(j, i);
                 input_weights_(2 * j, k * m_ + i) = v.real(), input_weights_(2 * j + 1, k * m_ + i) = v.imag();
             }
     h_weights_ = h;

@@ -25,18 +25,11 @@ Material material(double E, double G, double density = 7850.0) {
     return m;
 }
 
-void refused(const Material& m, const char* field) {
+// A Material or SpringSpec whose validate() must refuse `field` by name.
+template <class Validated>
+void refused(const Validated& v, const char* field) {
     try {
-        m.validate();
-        FAIL(std::string("accepted: ") + field);
-    } catch (const InvalidParameter& e) {
-        CHECK(e.parameter() == field);
-    }
-}
-
-void refused(const SpringSpec& s, const char* field) {
-    try {
-        s.validate();
+        v.validate();
         FAIL(std::string("accepted: ") + field);
     } catch (const InvalidParameter& e) {
         CHECK(e.parameter() == field);

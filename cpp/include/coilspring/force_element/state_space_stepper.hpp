@@ -55,8 +55,8 @@ private:
     Eigen::MatrixXcd output_;        // m x K
     Eigen::MatrixXd K_, C_, M_;      // direct terms (m x m)
     Eigen::VectorXcd x_;             // modal states
-    Eigen::VectorXcd decay_, w_[4];  // e^(p h) and the Hermite weights for the current h
-    Eigen::MatrixXd input_weights_;  // 2 K x 4 m: w_k(j) input_(j, i) as interleaved reals
+    Eigen::VectorXcd decay_;         // e^(p h) for the current h
+    Eigen::MatrixXd input_weights_;  // 2 K x 4 m: Hermite datum k's weight w_k(j) times input_(j, i), interleaved reals
     Eigen::MatrixXd output_reals_;   // 2 K x m: Re(output_ x) = output_reals_^T x on interleaved reals
     double h_weights_ = -1.0;
     double t0_ = 0.0, h_ = 1.0;
