@@ -206,6 +206,7 @@ void bind_solid(py::module_& m) {
                 d["force"] = res.force;
                 d["steps"] = res.steps;
                 d["iterations"] = res.iterations;
+                d["cutbacks"] = res.cutbacks;
                 d["path_displacement"] = res.path_displacement;
                 d["path_force"] = res.path_force;
                 d["displacement_field"] = py::cast(std::move(res.u_full));

@@ -113,16 +113,20 @@ int SeatContact::closed_count(int plate) const {
                                           [&](const Candidate& c) { return c.closed && c.plate == plate; }));
 }
 
+double SeatContact::max_penetration(const Eigen::VectorXd& u, double top_uz) const {
+    double deepest = 0.0;
+    for (const Candidate& c : candidates_)
+        if (!c.closed) deepest = std::max(deepest, -gap(c, u, top_uz));
+    return deepest;
+}
+
 void SeatContact::summarise(const Eigen::VectorXd& u, const Eigen::VectorXd& f, double top_uz, PreloadResult& out) const {
     out.contact_seats = true;
     out.bottom_contact.clear(), out.top_contact.clear();
     out.bottom_contact_force.clear(), out.top_contact_force.clear();
-    out.max_penetration = 0.0;
+    out.max_penetration = max_penetration(u, top_uz);
     for (const Candidate& c : candidates_) {
-        if (!c.closed) {
-            out.max_penetration = std::max(out.max_penetration, -gap(c, u, top_uz));
-            continue;
-        }
+        if (!c.closed) continue;
         (c.plate == 0 ? out.bottom_contact : out.top_contact).push_back(c.node);
         (c.plate == 0 ? out.bottom_contact_force : out.top_contact_force).push_back(normal_force(c, f));
     }

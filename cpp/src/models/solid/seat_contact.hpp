@@ -35,14 +35,20 @@ public:
     void summarise(const Eigen::VectorXd& u_full, const Eigen::VectorXd& internal_force, double top_uz,
                    PreloadResult& out) const;
     int closed_count(int plate) const;
+    // The largest penetration of an open node below its plate [m] (0 if none).
+    double max_penetration(const Eigen::VectorXd& u_full, double top_uz) const;
 
-private:
     struct Candidate {
         int node = -1;
         int plate = 0;           // 0 bottom, 1 top
         bool closed = false;
         Eigen::Vector2d anchor{0, 0};  // sticking: (ux, uy) where the node touched down
     };
+    // The contact state, kept to go back to when a load step is cut back.
+    const std::vector<Candidate>& state() const { return candidates_; }
+    void restore(const std::vector<Candidate>& state) { candidates_ = state; }
+
+private:
     double gap(const Candidate& c, const Eigen::VectorXd& u_full, double top_uz) const;       // >= 0 open
     double normal_force(const Candidate& c, const Eigen::VectorXd& internal_force) const;  // > 0 pressing
 

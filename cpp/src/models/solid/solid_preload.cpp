@@ -36,31 +36,102 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
     PreloadResult out;
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(3 * mesh_.node_count());
     const double goal = force_target ? request.value / k_linear : request.value;
+    const TieTransformation rigid_ties{T_, free_dofs_, free_full_dofs_};
     if (contact) {
         seats.emplace(mesh_, spec_, request);
         // First guess: the 8 nodes nearest each plate and whatever lies within 2 % of the first
         // step of it are closed; the active set corrects that (a point contact alone would
         // leave the spring free to turn about it).
         seats->close_nearest(0.02 * goal / request.steps, 8);
-        newton.constrain(seats->tie(zero, 0.0), seats->offset(), zero);
-    } else {
-        newton.constrain(TieTransformation{T_, free_dofs_, free_full_dofs_}, Eigen::VectorXd::Zero(zero.size()), zero);
     }
+    // The last equilibrium (deflection, displacements, contact state): a sub-step that fails
+    // starts again from it.
+    double at = 0.0;
+    Eigen::VectorXd u_at = zero;
+    std::vector<SeatContact::Candidate> contact_at = seats ? seats->state() : std::vector<SeatContact::Candidate>{};
+    auto go_back = [&] {
+        if (!seats) return newton.constrain(rigid_ties, zero, u_at, -at);
+        seats->restore(contact_at);
+        newton.constrain(seats->tie(u_at, -at), seats->offset(), u_at, -at);
+    };
+    go_back();
 
-    // Equilibrium at a top-seat deflection, the contact state settled by the active set.
+    // Equilibrium at a top-seat deflection, the contact state settled by the active set. Each
+    // contact state is first settled on the linear response about the last equilibrium (a
+    // factorization per pass, and jumps that stay consistent with the tangent there), then
+    // Newton solves it and the active set looks again at the equilibrium.
+    constexpr int kLinearPasses = 8;
     auto settle = [&](double delta, const std::string& what) {
         const double done = 0.05 + 0.9 * out.path_displacement.size() / (request.steps + 2.0);
-        double force = newton.solve(-delta, what, done);
-        for (int pass = 1; seats; ++pass) {
-            const Eigen::VectorXd u = newton.u_full();
-            const double tolerance = 10 * request.tolerance * std::max(std::abs(force), 1e-3 * k_linear * delta);
-            if (!seats->update(u, newton.internal_force(), -delta, tolerance)) break;
-            if (pass > request.max_active_set_iterations)
+        int passes = 0;
+        auto next_pass = [&] {
+            if (++passes > request.max_active_set_iterations)
                 throw SolverError("preload: the seat contact did not settle in " +
                                   std::to_string(request.max_active_set_iterations) + " active-set iterations (" + what + ")");
             ++out.active_set_iterations;
-            newton.constrain(seats->tie(u, -delta), seats->offset(), u);
-            force = newton.solve(-delta, what + ", contact pass " + std::to_string(pass), done);
+        };
+        for (;;) {
+            if (seats) {
+                const Eigen::VectorXd start = newton.start_state();
+                const double start_top = newton.top_uz();
+                const double tolerance = 10 * request.tolerance * k_linear * delta;  // the linear seat force
+                Eigen::VectorXd u, f;
+                // A few passes: where they cycle (a node closing and opening in turn), Newton decides.
+                for (int linear = 0; linear < kLinearPasses; ++linear) {
+                    newton.linear_response(-delta, u, f);
+                    if (!seats->update(u, f, -delta, tolerance)) break;
+                    ++out.active_set_iterations;
+                    newton.constrain(seats->tie(start, start_top), seats->offset(), start, start_top);
+                }
+            }
+            const std::string label = !passes ? what : what + ", contact pass " + std::to_string(passes) + " (" +
+                std::to_string(seats->closed_count(0)) + " + " + std::to_string(seats->closed_count(1)) + " closed)";
+            const double force = newton.solve(-delta, label, done);
+            if (!seats) return force;
+            const Eigen::VectorXd u = newton.u_full();
+            const double tolerance = 10 * request.tolerance * std::max(std::abs(force), 1e-3 * k_linear * delta);
+            if (!seats->update(u, newton.internal_force(), -delta, tolerance)) return force;
+            next_pass();
+            newton.constrain(seats->tie(u, -delta), seats->offset(), u, -delta);
+        }
+    };
+
+    // From the last equilibrium to `delta`: sub-steps that halve where one fails (Newton or the
+    // active set does not converge, or a tangent is indefinite)
+    // and double again after a success, down to 1/2^kDeepestCut of the distance.
+    constexpr int kDeepestCut = 10;
+    auto reach = [&](double delta, const std::string& what) {
+        const double full = delta - at;
+        for (int cut = 0;;) {
+            const double h = std::ldexp(full, -cut);
+            const bool last = std::abs(delta - at) <= std::abs(h) * (1 + 1e-12);
+            const double trial = last ? delta : at + h;
+            const std::string label = last && cut == 0 ? what : what + ", sub-step to " + std::to_string(trial * 1e3) + " mm";
+            try {
+                const double force = settle(trial, label);
+                at = trial, u_at = newton.u_full();
+                if (seats) contact_at = seats->state();
+                if (last) return force;
+                cut = std::max(0, cut - 1);
+            } catch (const SolverError& e) {
+                if (cut >= kDeepestCut)
+                    throw SolverError(std::string(e.what()) + " (" + what + ", with the step cut to 1/" +
+                                      std::to_string(1 << kDeepestCut) + ")");
+                go_back(), ++cut, ++out.cutbacks;
+            }
+        }
+    };
+
+    // A load step's point on the force-deflection path; a frictionless failure says what is likely wrong.
+    auto solve_at = [&](double delta, const std::string& what) {
+        double force = 0.0;
+        try {
+            force = reach(delta, what);
+        } catch (const SolverError& e) {
+            if (!seats || request.friction != PreloadRequest::Friction::frictionless) throw;
+            throw SolverError(std::string(e.what()) + "; frictionless contact seats: the spring may have no "
+                              "equilibrium between frictionless plates (unground ends slide sideways), "
+                              "use friction 'sticking'");
         }
         out.path_displacement.push_back(delta);
         out.path_force.push_back(force);
@@ -69,18 +140,6 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
             out.path_top_contacts.push_back(seats->closed_count(1));
         }
         return force;
-    };
-
-    // A frictionless failure says what is likely wrong.
-    auto solve_at = [&](double delta, const std::string& what) {
-        try {
-            return settle(delta, what);
-        } catch (const SolverError& e) {
-            if (!seats || request.friction != PreloadRequest::Friction::frictionless) throw;
-            throw SolverError(std::string(e.what()) + "; frictionless contact seats: the spring may have no "
-                              "equilibrium between frictionless plates (unground ends slide sideways), "
-                              "use friction 'sticking'");
-        }
     };
 
     // Load steps in deflection (for a force target, towards the linear estimate first).

@@ -86,6 +86,7 @@ struct PreloadRequest {
 struct PreloadResult {
     double displacement = 0.0, force = 0.0;              // deflection [m], compressive force [N]
     int steps = 0, iterations = 0;                       // load steps (and force corrections), Newton iterations
+    int cutbacks = 0;                                    // sub-steps started again at half the size
     std::vector<double> path_displacement, path_force;   // the force-deflection path, one point per step
     Eigen::VectorXd u_full;                              // node displacements of the preloaded state
     // Contact seats only: the closed nodes of each plate, their normal forces [N] (compressive
