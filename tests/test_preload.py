@@ -48,6 +48,19 @@ def test_preload_path_and_force_target(models):
         SolidModel(cs.presets.paper(), mesh=COARSE, preload="400mm")
 
 
+def test_a_failing_load_step_is_cut_back_and_lands_on_the_same_state(models):
+    # One 50 mm step with at most 2 Newton iterations does not converge: it starts again from the
+    # free state at half the size, sub-steps grow again after each success, and the last one lands
+    # on the equilibrium that four ordinary steps reach. Both are solved to the Newton tolerance
+    # (1e-9 of the seat force); 100x that on the force.
+    _, loaded = models
+    cut = SolidModel(cs.presets.paper(), mesh=COARSE)._core.apply_preload("displacement", DEFLECTION, 1,
+                                                                            max_iterations=2)
+    assert loaded.preload["cutbacks"] == 0 and cut["cutbacks"] >= 1
+    assert cut["steps"] == 1 and cut["path_displacement"] == [pytest.approx(DEFLECTION, rel=1e-12)]
+    assert cut["force"] == pytest.approx(loaded.preload["force"], rel=1e-7)
+
+
 @pytest.mark.skipif(calculix.ccx_executable() is None, reason="CalculiX (ccx) not installed")
 def test_preload_against_calculix_on_the_same_mesh(models, tmp_path):
     free, loaded = models

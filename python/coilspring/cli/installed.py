@@ -8,9 +8,9 @@ from coilspring.models import registry
 def add_parser(sub, spec_argument, quiet_argument):
     p = sub.add_parser("installed", help="the installed spring: rigid ties vs contact seats, preload and ground ends")
     spec_argument(p)
-    p.add_argument("--mesh", default="coarse", choices=registry.MESH_LEVELS,
-                   help="mesh level of the solid models (default: coarse; at the default level the contact "
-                        "preload fails today, docs/solid.md 'Contact seats')")
+    p.add_argument("--mesh", default="default", choices=registry.MESH_LEVELS,
+                   help="mesh level of the solid models (default: default, about 4 minutes on 2 cores; "
+                        "coarse: about 30 s, frequencies 2 %% high; docs/solid.md 'Contact seats')")
     p.add_argument("--preload", default="50mm", metavar="DEFLECTION|FORCE",
                    help="installed compression, e.g. 50mm or 40kN (default: 50mm)")
     p.add_argument("--ground-arc", type=float, default=None,

@@ -74,8 +74,8 @@ def build_report(spec, out_dir, models=registry.MODEL_NAMES, mesh: str = "defaul
         try:
             cases = installed_cases(spec, mesh, preload or "50mm")
         except (InvalidParameterError, SolverError) as err:
-            # Like a model that cannot be built: said in the report, which goes on (contact seats
-            # fail at the default mesh today, docs/solid.md "Contact seats").
+            # Like a model that cannot be built: said in the report, which goes on (a contact
+            # preload that does not converge for a user's spring, docs/solid.md "Contact seats").
             page.h(2, "The spring as installed: rigid ties and contact seats")
             page.p(f"not available: {type(err).__name__}: {err}", "problem")
         else:
