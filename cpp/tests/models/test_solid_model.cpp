@@ -99,6 +99,13 @@ TEST_CASE("Solid mesh options are validated", "[solid]") {
     o.element_size = 0.02;  // one size: 6 ceil(pi 40 / 120) = 12 divisions, ceil(2 pi 120 / 20) = 38 segments
     const SolidMesh m = build_solid_mesh(spec, o);
     CHECK(m.stations.size() == size_t(1 + std::lround(0.4 * 38) * 2 + std::lround(3.8 * 38)));
+    // Valid options whose elements fold (long along the wire against thin outer-ring layers,
+    // found by fuzzing): a parameter error that names the mesh, not a solver failure.
+    o = mesh_options(6, 6);
+    o.outer_ring_layers = 2;
+    CHECK_THROWS_WITH(build_solid_mesh(spec, o), Catch::Contains("mesh: too coarse for this spring") &&
+                                                     Catch::Contains("more segments_per_coil"));
+    CHECK_THROWS_AS(build_solid_mesh(spec, o), InvalidParameter);
 }
 
 TEST_CASE("Solid model: mass of the wire and rigid-body modes of the free K", "[solid]") {

@@ -437,20 +437,23 @@ SolidMesh build_solid_mesh(const SpringSpec& spec, const SolidMeshOptions& optio
     }
     mesh.bottom_master = Eigen::Vector3d(0, 0, 0);
     mesh.top_master = Eigen::Vector3d(0, 0, spec.free_height);
-    if (!flats) {
-        mesh.statistics = check_mesh(mesh);
-        return mesh;
-    }
     try {
         mesh.statistics = check_mesh(mesh);
     } catch (const SolverError& e) {
-        // The ridge where a flat meets the round wire crosses elements obliquely; a coarse mesh
-        // cannot follow it when the flat is wide (docs/solid.md, "Ground ends").
+        // Valid options can still give folded elements: long elements along a strongly curved
+        // wire against thin outer-ring layers, or (ground ends) the ridge where a flat meets the
+        // round wire crossing elements obliquely (docs/solid.md, "Ground ends"). Either way the
+        // mesh options are what to change.
         std::ostringstream msg;
-        msg << "too coarse for the ground flats (" << e.what() << " at section_divisions "
-            << options.section_divisions << ", segments_per_coil " << options.segments_per_coil
-            << "): use a finer mesh (with the default outer ring, section_divisions >= 12 and "
-               "segments_per_coil >= 8, or 6 and >= 16, hold up to the largest ground_arc) or a smaller ground_arc";
+        msg << "too coarse for this spring (" << e.what() << " at section_divisions " << options.section_divisions
+            << ", segments_per_coil " << options.segments_per_coil << ", outer_ring_layers "
+            << options.outer_ring_layers << "): ";
+        if (flats)
+            msg << "use a finer mesh (with the default outer ring, section_divisions >= 12 and segments_per_coil >= 8, "
+                   "or 6 and >= 16, hold up to the largest ground_arc) or a smaller ground_arc";
+        else
+            msg << "use more segments_per_coil (elements shorter along the wire), fewer outer_ring_layers or a "
+                   "larger outer_ring_fraction";
         throw InvalidParameter("mesh", msg.str());
     }
     return mesh;
