@@ -97,8 +97,8 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
     };
 
     // From the last equilibrium to `delta`: sub-steps that halve where one fails (Newton or the
-    // active set does not converge, or a tangent is indefinite)
-    // and double again after a success, down to 1/2^kDeepestCut of the distance.
+    // active set does not converge, or a tangent is indefinite) and double again after a
+    // success, down to 1/2^kDeepestCut of the distance.
     constexpr int kDeepestCut = 10;
     auto reach = [&](double delta, const std::string& what) {
         const double full = delta - at;
