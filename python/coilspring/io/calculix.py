@@ -163,16 +163,21 @@ def run_preload_frequencies(model, deflection: float, n_modes: int = 8, incremen
         workdir)
 
 
-def _run_static_then_frequencies(write_deck, n_modes: int, threads: int, workdir) -> Dict[str, object]:
-    """Writes a deck (a static step that prints a total reaction, then *FREQUENCY) with
-    write_deck(path), runs it: {'force': minus the reaction's z [N], 'frequencies', 'seconds'}."""
+def _run_deck(write_deck, threads: int, workdir):
+    """Writes a deck with write_deck(path), runs ccx on it: (the .dat text, ccx's wall time)."""
     with tempfile.TemporaryDirectory(dir=workdir) as tmp:
         deck = Path(tmp) / "deck.inp"
         write_deck(deck)
         seconds = _run(deck, threads)
-        text = (Path(tmp) / "deck.dat").read_text()
-        rf = parse_last_total_reaction(text.split("E I G E N V A L U E   O U T P U T", 1)[0])
-        f = parse_frequencies(text)
+        return (Path(tmp) / "deck.dat").read_text(), seconds
+
+
+def _run_static_then_frequencies(write_deck, n_modes: int, threads: int, workdir) -> Dict[str, object]:
+    """Writes a deck (a static step that prints a total reaction, then *FREQUENCY) with
+    write_deck(path), runs it: {'force': minus the reaction's z [N], 'frequencies', 'seconds'}."""
+    text, seconds = _run_deck(write_deck, threads, workdir)
+    rf = parse_last_total_reaction(text.split("E I G E N V A L U E   O U T P U T", 1)[0])
+    f = parse_frequencies(text)
     if len(f) < n_modes:
         raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
     return {"force": float(-rf[2]), "frequencies": f[:n_modes], "seconds": seconds}
@@ -210,3 +215,156 @@ def run_held_preload_frequencies(model, nodes, displacements, top_nodes, n_modes
     return _run_static_then_frequencies(
         lambda deck: write_held_preload_deck(deck, model, nodes, displacements, top_nodes, n_modes, increments),
         n_modes, threads, workdir)
+
+
+# --- contact seats: CalculiX's own unilateral gap elements (docs/validation.md, "Contact seats") ---
+
+def seat_gap_candidates(model):
+    """The contact seats' candidate nodes (0-based), as SeatContact picks them: every node within
+    one wire diameter of a plate in the free state (bottom plate z = 0, top plate z = H0). Returns
+    (nodes, plate: 0 bottom / 1 top, clearance: the free-state gap [m])."""
+    z = model.mesh.nodes[:, 2]
+    d, height = model.spec.wire_diameter, model.spec.free_height
+    bottom, top = np.flatnonzero(z < d), np.flatnonzero((z >= d) & (height - z < d))
+    nodes = np.concatenate([bottom, top])
+    plate = np.concatenate([np.zeros(len(bottom), int), np.ones(len(top), int)])
+    return nodes, plate, np.where(plate == 0, z[nodes], height - z[nodes])
+
+
+def frictionless_pins(model):
+    """The three in-plane restraints of frictionless seats (SeatContact): the x and y of the
+    innermost node of the lower wire tip's face (the first station) and the y of its outermost
+    node. Returns (pin_a, pin_b), 0-based."""
+    theta = model.mesh.theta
+    tip = np.flatnonzero(np.abs(theta - theta.min()) <= 1e-9 * (theta.max() - theta.min()))
+    x = model.mesh.nodes[tip, 0]
+    return int(tip[np.argmin(x)]), int(tip[np.argmax(x)])
+
+
+def _write_gap_seats(f, model, stiffness: float, tension: float) -> None:
+    """The plates: for each candidate node k a plate node (N + 1 + k, below or above it on its
+    plate; node sets BOTTOM_PLATE and TOP_PLATE) and a GAPUNI element from it to the candidate,
+    direction the plate's normal into the wire, clearance its free-state gap, so that
+    d + n . (u_wire - u_plate) >= 0 is the node-to-plane condition of our seats. One plate node
+    per gap: its reaction is that gap's force."""
+    n_nodes, n_elements = len(model.mesh.nodes), len(model.mesh.elements)
+    nodes, plate, clearance = seat_gap_candidates(model)
+    ids = n_nodes + 1 + np.arange(len(nodes))
+    xyz = model.mesh.nodes[nodes].copy()
+    xyz[:, 2] = np.where(plate == 0, 0.0, model.spec.free_height)
+    f.write("*NODE, NSET=PLATES\n")
+    np.savetxt(f, np.column_stack([ids, xyz]), fmt="%d, %.13g, %.13g, %.13g")
+    for name, side in (("BOTTOM_PLATE", 0), ("TOP_PLATE", 1)):
+        f.write(f"*NSET, NSET={name}\n" + "\n".join(str(i) for i in ids[plate == side]) + "\n")
+    f.write("*NSET, NSET=CANDIDATES\n" + "\n".join(str(i + 1) for i in nodes) + "\n")
+    for k, (i, p, c) in enumerate(zip(nodes, plate, clearance)):
+        e = n_elements + 1 + k  # one ELSET per element: each has its own clearance
+        f.write("*ELEMENT, TYPE=GAPUNI, ELSET=G%d\n%d, %d, %d\n" % (e, e, ids[k], i + 1))
+        f.write("*GAP, ELSET=G%d\n%.13g, 0, 0, %d, , %.13g, %.13g\n" % (e, c, 1 if p == 0 else -1, stiffness, tension))
+
+
+def write_gap_contact_deck(path, model, deflections, seating, n_modes: int = 8, stiffness: float = 1e13,
+                           tension: float = 1e-3, residual: float = 0.5, increments: int = 4) -> None:
+    """Deck for frictionless contact seats of a ground-end spring, the contact chosen by CalculiX:
+    our mesh, a GAPUNI element (ccx's unilateral gap: a penalty spring of `stiffness` N/m with
+    `tension` N at infinite clearance) from a plate node to every candidate node
+    (seat_gap_candidates), the three in-plane restraints of our frictionless seats
+    (frictionless_pins). Geometrically nonlinear static steps (*STEP, NLGEOM) move the top plate
+    down to each of `deflections` [m] (increasing) in turn, in at least `increments` increments
+    each, and print the plates' reactions; then *STEP, PERTURBATION, *FREQUENCY about the last
+    state, the plates held.
+
+    Seating: the pins and the nodes that touch a plate in the free state leave the unloaded
+    spring a rigid motion (it leans over, away from the top plate, at no force), and ccx takes it
+    from its first iteration. So a first step holds the `seating` nodes (0-based candidates, e.g.
+    our contact state's closed nodes) on their plates, bilaterally, at the first deflection; the
+    next step releases them there (the gaps alone hold the spring from then on)."""
+    deflections = np.atleast_1d(np.asarray(deflections, dtype=float))
+    if deflections.ndim != 1 or not np.all(np.isfinite(deflections)) or deflections[0] <= 0 or np.any(
+            np.diff(deflections) <= 0):
+        raise InvalidParameterError(f"deflections: must be increasing and > 0 m, got {deflections!r}")
+    for name, value in (("stiffness", stiffness), ("tension", tension), ("residual", residual)):
+        if not (np.isfinite(value) and value > 0):
+            raise InvalidParameterError(f"{name}: must be > 0, got {value!r}")
+    for name, value in (("n_modes", n_modes), ("increments", increments)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise InvalidParameterError(f"{name}: must be an integer >= 1, got {value!r}")
+    seating = np.asarray(seating, dtype=np.int64).reshape(-1)
+    candidates, plate, _ = seat_gap_candidates(model)
+    side = dict(zip(candidates.tolist(), plate.tolist()))
+    if len(seating) == 0 or any(int(i) not in side for i in seating):
+        raise InvalidParameterError("seating: must be candidate nodes (within one wire diameter of a plate)")
+    z, height = model.mesh.nodes[:, 2], model.spec.free_height
+    pin_a, pin_b = frictionless_pins(model)
+    held = "BOTTOM_PLATE, 1, 3\nTOP_PLATE, 1, 2\n%d, 1, 2\n%d, 2, 2\n" % (pin_a + 1, pin_b + 1)
+    top = lambda delta: "TOP_PLATE, 3, 3, %.13g\n" % -delta
+    seat = "".join("%d, 3, 3, %.13g\n" % (i + 1, (height - deflections[0] if side[int(i)] else 0.0) - z[i])
+                   for i in seating)  # on their plates
+    n = int(increments)
+    prints = "*NODE PRINT, NSET=PLATES\nRF\n"  # a plate node's reaction: its gap's force
+    # ccx's residual criterion is 0.005 x the mean nodal force of all elements, which the
+    # many open gaps (1e-3 N each) bring down to 1e-4 N: the Newton iterations then go on past
+    # convergence until a gap flips and they diverge. So the mean force is given: the largest
+    # residual allowed is `residual` N.
+    controls = "*CONTROLS, PARAMETERS=FIELD\n0.005, 0.01, , %.13g\n" % (float(residual) / 0.005)
+    step = "*STEP, NLGEOM, INC=10000\n*STATIC%s\n" + controls
+    with open(path, "w") as f:
+        _write_mesh(f, model)
+        _write_gap_seats(f, model, float(stiffness), float(tension))
+        f.write("*BOUNDARY\n" + held)
+        # Automatic incrementation while seating: ccx cuts back where the gaps chatter.
+        f.write(step % "\n0.1, 1.0, 1e-8, 0.25" + "*BOUNDARY\n" + seat + top(deflections[0]) + "*END STEP\n")
+        f.write(step % ", DIRECT\n1.0, 1.0" + "*BOUNDARY, OP=NEW\n" + held + top(deflections[0]) + prints
+                + "*END STEP\n")
+        for delta in deflections[1:]:  # automatic incrementation: near a contact change ccx cuts back
+            f.write(step % ("\n%.13g, 1.0, 1e-6, %.13g" % (0.2 / n, 1.0 / n)) + "*BOUNDARY\n" + top(delta) + prints
+                    + "*END STEP\n")
+        f.write(f"*STEP, PERTURBATION\n*FREQUENCY\n{int(n_modes)}\n*END STEP\n")
+
+
+def parse_node_table(dat_text: str, title: str, set_name: str) -> list:
+    """Every `title` table (e.g. "displacements", "forces") printed for node set `set_name` in a
+    ccx .dat text, in order: a list of (total time, {node (1-based): row})."""
+    tables = []
+    pattern = re.compile(r"^ %s \(.*?\) for set %s and time +(\S+)$" % (re.escape(title), re.escape(set_name)), re.M)
+    for m in pattern.finditer(dat_text):
+        rows = {}
+        for line in dat_text[m.end():].splitlines()[1:]:
+            parts = line.split()
+            if not parts:
+                if rows:
+                    break
+                continue
+            if not re.fullmatch(r"\d+", parts[0]):
+                break
+            rows[int(parts[0])] = np.array([float(x) for x in parts[1:]])
+        tables.append((float(m.group(1)), rows))
+    return tables
+
+
+def run_gap_contact_frequencies(model, deflections, seating, n_modes: int = 8, stiffness: float = 1e13,
+                                tension: float = 1e-3, residual: float = 0.5, increments: int = 4, threads: int = 1,
+                                workdir=None) -> Dict[str, object]:
+    """Runs write_gap_contact_deck's deck: {'force': the top plate's compressive force at each of
+    `deflections` [N], 'gap_force': each candidate's compressive gap force there (k x n, in
+    seat_gap_candidates' order), 'candidates', 'plate', 'frequencies': Hz about the last state,
+    'seconds'}."""
+    text, seconds = _run_deck(lambda deck: write_gap_contact_deck(
+        deck, model, deflections, seating, n_modes, stiffness, tension, residual, increments), threads, workdir)
+    static = text.split("E I G E N V A L U E   O U T P U T", 1)[0]
+    candidates, plate, _ = seat_gap_candidates(model)
+    plate_nodes = len(model.mesh.nodes) + 1 + np.arange(len(candidates))
+    # The end of each load step: static step k + 2 ends at total time k + 2 (step 1 seats).
+    ends = {}
+    for time, rows in parse_node_table(static, "forces", "PLATES"):
+        if abs(time - round(time)) < 1e-9:
+            ends[round(time)] = rows
+    if sorted(ends) != list(range(2, len(np.atleast_1d(deflections)) + 2)):
+        raise SolverError(f"ccx printed no plate reactions at the end of some load steps (total times {sorted(ends)})")
+    # A plate node's reaction is its gap's force: up on the bottom plate, down on the top one.
+    gap = np.array([[ends[k][i][2] for i in plate_nodes] for k in sorted(ends)]) * np.where(plate == 0, 1.0, -1.0)
+    f = parse_frequencies(text)
+    if len(f) < n_modes:
+        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
+    return {"force": gap[:, plate == 1].sum(axis=1), "gap_force": gap, "candidates": candidates,
+            "plate": plate, "frequencies": f[:n_modes], "seconds": seconds}
