@@ -217,6 +217,7 @@ void bind_solid(py::module_& m) {
                     d["top_contact_force"] = res.top_contact_force;
                     d["path_bottom_contacts"] = res.path_bottom_contacts;
                     d["path_top_contacts"] = res.path_top_contacts;
+                    d["path_seated"] = res.path_seated;
                     d["max_penetration"] = res.max_penetration;
                     d["active_set_iterations"] = res.active_set_iterations;
                 }

@@ -56,6 +56,7 @@ def test_the_contact_state_is_a_contact_solution(seated):
     np.testing.assert_allclose(z[p["bottom_contact"]], 0.0, atol=1e-12)
     np.testing.assert_allclose(z[p["top_contact"]], spec.free_height - DEFLECTION, rtol=1e-12)
     assert np.all(np.diff(p["path_force"]) > 0)
+    assert all(p["path_seated"])  # every load step's state is a contact solution too (12.5 mm on)
 
 
 def test_contact_seats_are_softer_than_rigid_ties(seated, tied):  # tied: the closed spring's ties
@@ -83,6 +84,18 @@ def test_the_settled_contact_state_against_calculix(seated, tied, tmp_path):
     # 0.1 % on the force and 0.05 % on the frequencies hold with a wide margin (ccx prints 7 digits).
     assert p["force"] == pytest.approx(ref["force"], rel=1e-3)
     np.testing.assert_allclose(seated.modes(10).frequencies, ref["frequencies"], rtol=5e-4)
+
+
+def test_a_spring_that_is_not_seated_yet_is_marked_and_refused_as_the_final_state():
+    # Unground ends at 10 mm: the spring stands on its wire tips, where one point per plate would
+    # let it roll; the plate keeps a second closed node, which pulls. That load step is marked
+    # not seated; 20 mm is seated (both closed nodes of each plate press).
+    path = SolidModel(cs.presets.paper(), mesh=COARSE, preload="20mm", preload_steps=2, seats="contact").preload
+    assert path["path_seated"] == [False, True]
+    assert min(path["bottom_contact_force"] + path["top_contact_force"]) > 0
+    # Such a state as the installed one is no contact solution: an error that says so.
+    with pytest.raises(cs.SolverError, match="at 10.0+ mm the spring is not seated.*give a larger preload"):
+        SolidModel(cs.presets.paper(), mesh=COARSE, preload="10mm", preload_steps=1, seats="contact")
 
 
 def test_contact_seats_need_a_preload_and_valid_options():

@@ -23,6 +23,7 @@ CASES = [_case("tied", 500e3, 64.0), _case("preloaded", 495e3, 63.0), _case("con
          _case("ground", 460e3, 59.0)]
 for _c, _f in zip(CASES[1:], (25.08e3, 18.80e3, 18.79e3)):
     _c.force, _c.path = _f, (np.array([0.025, 0.05]), np.array([0.49 * _f, _f]))
+CASES[2].seated = np.array([False, True])  # contact seats: the first step not yet seated
 
 
 def test_each_effect_is_the_change_between_its_two_cases():
@@ -44,6 +45,8 @@ def test_the_section_writes_its_tables(tmp_path):
     html = page.render()
     assert "contact seats" in html and "ground ends" in html
     assert "25.08 kN" in html and "50.0" in html  # the force-deflection table
+    assert f"{0.49 * 18.80:.2f} kN (not seated)" in html and "18.80 kN (not seated)" not in html
+    assert html.count("(not seated)") == 1
     with open(tmp_path / "installed.csv") as fh:
         rows = list(csv.reader(fh))
     assert [r[0] for r in rows[1:]] == [c.name for c in CASES]

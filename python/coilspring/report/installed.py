@@ -35,6 +35,8 @@ class InstalledCase:
     transfer: np.ndarray           # K_t at KT_FREQUENCIES [N/m], complex
     contacts: Optional[tuple] = None  # closed nodes per plate (contact seats)
     path: Optional[tuple] = None      # (deflections [m], forces [N]) at the preload's load steps
+    # contact seats: per load step, whether the spring is seated (every closed node pressing)
+    seated: Optional[np.ndarray] = None
 
 
 def _case(name, label, spec, level, preload, seats, progress) -> InstalledCase:
@@ -53,7 +55,8 @@ def _case(name, label, spec, level, preload, seats, progress) -> InstalledCase:
                          np.asarray(registry.MODELS["flexible"].harmonic(flex, KT_FREQUENCIES, None).transfer),
                          None if p is None or "bottom_contact" not in p else
                          (len(p["bottom_contact"]), len(p["top_contact"])),
-                         None if p is None else (np.asarray(p["path_displacement"]), np.asarray(p["path_force"])))
+                         None if p is None else (np.asarray(p["path_displacement"]), np.asarray(p["path_force"])),
+                         None if p is None or "path_seated" not in p else np.asarray(p["path_seated"], dtype=bool))
 
 
 def installed_cases(spec, level: str = "coarse", preload="50mm", ground_arc: Optional[float] = None,
@@ -127,11 +130,19 @@ def write_installed_section(page, cases: List[InstalledCase], out, write_csv) ->
     loaded = [c for c in cases if c.path is not None]
     if loaded:
         page.p("Force-deflection from the free height at the preload's load steps (the contact seats' "
-               "end coils come down onto their plates progressively, docs/solid.md).", "note")
+               "end coils come down onto their plates progressively, docs/solid.md). 'not seated': the spring "
+               "stood on one point of a plate there, whose second closed node pulled (no contact state; "
+               "the value is not a result).", "note")
         steps = loaded[0].path[0]
+
+        def point(c, i):
+            if i >= len(c.path[1]):
+                return ""
+            seated = c.seated is None or bool(c.seated[i])
+            return f"{c.path[1][i] * 1e-3:.2f} kN" + ("" if seated else " (not seated)")
+
         page.table(["deflection [mm]", *[c.label for c in loaded]],
-                   [[f"{d * 1e3:.1f}", *[f"{c.path[1][i] * 1e-3:.2f} kN" if i < len(c.path[1]) else ""
-                                         for c in loaded]] for i, d in enumerate(steps)])
+                   [[f"{d * 1e3:.1f}", *[point(c, i) for c in loaded]] for i, d in enumerate(steps)])
     write_csv(out / "installed_transfer.csv", ["frequency_hz", *[f"abs_K_t_{c.name}_N_per_m" for c in cases]],
               zip(KT_FREQUENCIES, *[np.abs(c.transfer) for c in cases]))
     page.image(plots.installed_transfer_chart(cases, KT_FREQUENCIES), "|K_t| of the installed spring",

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "coilspring/common/errors.hpp"
 
@@ -111,6 +112,13 @@ bool SeatContact::update(const Eigen::VectorXd& u, const Eigen::VectorXd& f, dou
 int SeatContact::closed_count(int plate) const {
     return static_cast<int>(std::count_if(candidates_.begin(), candidates_.end(),
                                           [&](const Candidate& c) { return c.closed && c.plate == plate; }));
+}
+
+double SeatContact::least_closed_force(const Eigen::VectorXd& f) const {
+    double least = std::numeric_limits<double>::infinity();
+    for (const Candidate& c : candidates_)
+        if (c.closed) least = std::min(least, normal_force(c, f));
+    return least;
 }
 
 double SeatContact::max_penetration(const Eigen::VectorXd& u, double top_uz) const {

@@ -35,6 +35,8 @@ public:
     void summarise(const Eigen::VectorXd& u_full, const Eigen::VectorXd& internal_force, double top_uz,
                    PreloadResult& out) const;
     int closed_count(int plate) const;
+    // The normal force of the most tensile closed node [N] (< 0: it pulls; +inf if none is closed).
+    double least_closed_force(const Eigen::VectorXd& internal_force) const;
     // The largest penetration of an open node below its plate [m] (0 if none).
     double max_penetration(const Eigen::VectorXd& u_full, double top_uz) const;
 

@@ -61,6 +61,10 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
     // factorization per pass, and jumps that stay consistent with the tangent there), then
     // Newton solves it and the active set looks again at the equilibrium.
     constexpr int kLinearPasses = 8;
+    // A closed node pulls when its plate force is below minus this (10x the Newton tolerance x the seat force).
+    auto pull_tolerance = [&](double force, double delta) {
+        return 10 * request.tolerance * std::max(std::abs(force), 1e-3 * k_linear * delta);
+    };
     auto settle = [&](double delta, const std::string& what) {
         const double done = 0.05 + 0.9 * out.path_displacement.size() / (request.steps + 2.0);
         int passes = 0;
@@ -89,8 +93,7 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
             const double force = newton.solve(-delta, label, done);
             if (!seats) return force;
             const Eigen::VectorXd u = newton.u_full();
-            const double tolerance = 10 * request.tolerance * std::max(std::abs(force), 1e-3 * k_linear * delta);
-            if (!seats->update(u, newton.internal_force(), -delta, tolerance)) return force;
+            if (!seats->update(u, newton.internal_force(), -delta, pull_tolerance(force, delta))) return force;
             next_pass();
             newton.constrain(seats->tie(u, -delta), seats->offset(), u, -delta);
         }
@@ -138,6 +141,7 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
         if (seats) {
             out.path_bottom_contacts.push_back(seats->closed_count(0));
             out.path_top_contacts.push_back(seats->closed_count(1));
+            out.path_seated.push_back(seats->least_closed_force(newton.internal_force()) >= -pull_tolerance(force, delta));
         }
         return force;
     };
@@ -159,6 +163,13 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
         }
     }
 
+    if (seats && !out.path_seated.back()) {
+        const double pull = seats->least_closed_force(newton.internal_force());
+        throw SolverError("preload: contact seats: at " + std::to_string(delta * 1e3) + " mm the spring is not seated: "
+                          "it stands on one point of a plate, which keeps a second closed node that pulls with " +
+                          std::to_string(-pull) + " N (with one point per plate the spring could roll on its plates, "
+                          "so there is no stable contact state): give a larger preload");
+    }
     out.displacement = delta;
     out.force = force;
     out.steps = static_cast<int>(out.path_displacement.size());

@@ -94,6 +94,9 @@ struct PreloadResult {
     std::vector<int> bottom_contact, top_contact;
     std::vector<double> bottom_contact_force, top_contact_force;
     std::vector<int> path_bottom_contacts, path_top_contacts;  // closed nodes per step
+    // Per step: every closed node presses. Not so while the spring stands on one point per plate
+    // (a plate keeps two closed nodes, the second then pulls); such a final state is an error.
+    std::vector<bool> path_seated;
     bool contact_seats = false;
     double max_penetration = 0.0;
     int active_set_iterations = 0;
