@@ -94,7 +94,7 @@ def test_a_spring_that_is_not_seated_yet_is_marked_and_refused_as_the_final_stat
     assert path["path_seated"] == [False, True]
     assert min(path["bottom_contact_force"] + path["top_contact_force"]) > 0
     # Such a state as the installed one is no contact solution: an error that says so.
-    with pytest.raises(cs.SolverError, match="at 10.0+ mm the spring is not seated.*give a larger preload"):
+    with pytest.raises(cs.SolverError, match="at 10 mm the spring is not seated.*give a larger preload"):
         SolidModel(cs.presets.paper(), mesh=COARSE, preload="10mm", preload_steps=1, seats="contact")
 
 

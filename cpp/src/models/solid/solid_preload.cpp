@@ -3,6 +3,7 @@
 // seats tied or in contact (seat_contact.hpp), then the tangent stiffness at that state becomes
 // the model's stiffness (docs/solid.md, "Preload" and "Contact seats").
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -13,6 +14,18 @@
 #include "seat_contact.hpp"
 
 namespace coilspring {
+namespace {
+std::string millimetres(double metres) {  // for messages: "12.5 mm"
+    char text[32];
+    std::snprintf(text, sizeof text, "%.4g mm", metres * 1e3);
+    return text;
+}
+std::string newtons(double force) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.4g N", force);
+    return text;
+}
+}  // namespace
 
 const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, const ProgressCallback& progress) {
     if (preload_) throw InvalidParameter("preload", "the model is preloaded already (build a new model)");
@@ -109,7 +122,7 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
             const double h = std::ldexp(full, -cut);
             const bool last = std::abs(delta - at) <= std::abs(h) * (1 + 1e-12);
             const double trial = last ? delta : at + h;
-            const std::string label = last && cut == 0 ? what : what + ", sub-step to " + std::to_string(trial * 1e3) + " mm";
+            const std::string label = last && cut == 0 ? what : what + ", sub-step to " + millimetres(trial);
             try {
                 const double force = settle(trial, label);
                 at = trial, u_at = newton.u_full();
@@ -165,9 +178,9 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
 
     if (seats && !out.path_seated.back()) {
         const double pull = seats->least_closed_force(newton.internal_force());
-        throw SolverError("preload: contact seats: at " + std::to_string(delta * 1e3) + " mm the spring is not seated: "
+        throw SolverError("preload: contact seats: at " + millimetres(delta) + " the spring is not seated: "
                           "it stands on one point of a plate, which keeps a second closed node that pulls with " +
-                          std::to_string(-pull) + " N (with one point per plate the spring could roll on its plates, "
+                          newtons(-pull) + " (with one point per plate the spring could roll on its plates, "
                           "so there is no stable contact state): give a larger preload");
     }
     out.displacement = delta;
