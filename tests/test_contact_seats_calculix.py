@@ -1,15 +1,13 @@
 """Contact seats against CalculiX's own unilateral contact (issue 18, part 2): frictionless plates
 on a ground-end spring, ccx's GAPUNI gap element on every candidate node (calculix.
 write_gap_contact_deck), so that ccx decides which nodes close and what each carries. The
-comparison: the seat force at two load steps (the issue's 1 %), the closed nodes and their
+comparison: the seat force at 10, 15 and 20 mm (the issue's 1 %), the closed nodes and their
 forces, and the first 8 preloaded frequencies (the issue's 0.5 %). docs/validation.md,
 "Contact seats and ground ends"."""
 import dataclasses
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
 import coilspring as cs
 from coilspring.io import calculix
@@ -19,20 +17,14 @@ pytestmark = pytest.mark.skipif(calculix.ccx_executable() is None, reason="Calcu
 
 COARSE = MeshOptions(section_divisions=6, segments_per_coil=16)
 GROUND = dataclasses.replace(cs.presets.paper(), ends="closed_ground", ground_arc=0.25, name="paper-ground")
-STEP = 2.5e-3
-# Frictionless seats below 10 mm keep a pulling node (a plate keeps two closed nodes), which is
-# no contact solution, and beyond 12.5 mm they have no stable state (the spring leans over):
-# the compared states are the load steps at 10 and 12.5 mm.
-COMPARED = (4, 5)
+STEP = 5e-3
+# Frictionless seats below 10 mm keep a pulling node (a plate keeps two closed nodes: the spring
+# is not seated, path_seated), which is no contact solution: the compared states are the load
+# steps at 10, 15 and 20 mm. Between 10 and 20 mm both wire tips come down onto their plates
+# (two closed nodes per plate at 10 mm, three at 20 mm), a change of contact state that ccx
+# finds by itself.
+COMPARED = (2, 3, 4)
 RESIDUAL = 0.5  # N, the largest residual force ccx is given (run_gap_contact_frequencies' default)
-
-
-def _frequencies(model, n):
-    """The lowest n preloaded frequencies [Hz] of the model's own reduced K_T and M (plates held)."""
-    k, m = (sp.csc_matrix(a) for a in model.reduced_matrices())
-    free = np.setdiff1d(np.arange(k.shape[0]), model.master_dofs)
-    w = sla.eigsh(k[free][:, free], k=n, M=m[free][:, free], sigma=-1.0, which="LM", return_eigenvectors=False)
-    return np.sqrt(np.sort(w)) / (2 * np.pi)
 
 
 @pytest.fixture(scope="module")
@@ -43,17 +35,20 @@ def seated():
 
 @pytest.fixture(scope="module")
 def reference(seated, tmp_path_factory):
-    p = seated.preload
-    closed = np.concatenate([p["bottom_contact"], p["top_contact"]])
-    free = SolidModel(GROUND, mesh=COARSE)
-    # Our closed nodes only seat ccx's spring at the first compared step (held there, then
+    # Our closed nodes at the first compared step only seat ccx's spring (held there, then
     # released); from the release on the gaps alone hold it.
-    return calculix.run_gap_contact_frequencies(free, STEP * np.array(COMPARED), closed, n_modes=8,
-                                                residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx"))
+    first = SolidModel(GROUND, mesh=COARSE, preload=f"{COMPARED[0] * STEP * 1e3:g}mm", preload_steps=COMPARED[0],
+                       seats="contact", friction="frictionless").preload
+    closed = np.concatenate([first["bottom_contact"], first["top_contact"]])
+    free = SolidModel(GROUND, mesh=COARSE)
+    ref = calculix.run_gap_contact_frequencies(free, STEP * np.array(COMPARED), closed, n_modes=8,
+                                               residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx"))
+    return dict(ref, seating=closed)
 
 
 def test_the_compared_state_is_a_contact_solution(seated):
     p = seated.preload
+    assert p["path_seated"] == [False] * (COMPARED[0] - 1) + [True] * len(COMPARED)
     for side in ("bottom", "top"):
         assert min(p[f"{side}_contact_force"]) > 0
     assert p["max_penetration"] <= 1e-6 * GROUND.wire_diameter
@@ -74,6 +69,9 @@ def test_calculix_closes_the_same_nodes_with_the_same_forces(seated, reference):
     ours = dict(zip(list(p["bottom_contact"]) + list(p["top_contact"]),
                     list(p["bottom_contact_force"]) + list(p["top_contact_force"])))
     assert set(reference["candidates"][pressing].tolist()) == set(ours)
+    # ... which are more than those it was seated with: the wire tips closed on the way, by ccx's
+    # own contact law.
+    assert set(reference["seating"].tolist()) < set(ours)
     np.testing.assert_allclose(force[pressing], [ours[i] for i in reference["candidates"][pressing]], rtol=1e-2)
     # Every other candidate is open: its gap carries no more than ccx's residual allows (0.5 N,
     # 3e-4 of the seat force; an open gap pulls with ccx's 1e-3 N at infinite clearance).
@@ -83,7 +81,7 @@ def test_calculix_closes_the_same_nodes_with_the_same_forces(seated, reference):
 def test_preloaded_frequencies_against_calculix_gaps(seated, reference):
     # The issue's 0.5 % on the first 8; ccx's perturbation step takes each gap's tangent at the
     # state (closed: the penalty 1e13 N/m, open: 1e-3 N over the clearance).
-    np.testing.assert_allclose(reference["frequencies"], _frequencies(seated, 8), rtol=5e-3)
+    np.testing.assert_allclose(reference["frequencies"], seated.modes(8).frequencies, rtol=5e-3)
 
 
 def test_gap_deck_options_are_checked(tmp_path):
