@@ -153,7 +153,9 @@ class SolidModel:
                         "min_jacobian_ratio": st.min_jacobian_ratio},
             _core_model=c)
         #: The preloaded state (None without preload): displacement [m] and force [N] of the top
-        #: seat, the force-deflection path, Newton counts and the node displacements.
+        #: seat, the force-deflection path, Newton counts, step cut-backs and the node displacements;
+        #: contact seats add the closed nodes and their forces, and per step whether the spring is
+        #: seated (docs/solid.md, "Contact seats").
         self.preload = None
         if seats not in SEATS:
             raise InvalidParameterError(f"seats: must be one of {', '.join(SEATS)}, got {seats!r}")
