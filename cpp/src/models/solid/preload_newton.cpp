@@ -21,6 +21,7 @@ void PreloadNewton::constrain(TieTransformation tie, Eigen::VectorXd offset, con
     ur_ = Eigen::VectorXd::Zero(tie_.T.cols());
     for (int k = 0; k < tie_.free_dofs; ++k) ur_(k) = u_full(tie_.free_full_dofs[k]);
     ur_(tie_.free_dofs + kTopUz) = top;
+    predicted_ = false;
     if (start_assembled_ && u_start_.size() == u_full.size() && u_start_ == u_full) return;  // same start, same tangent
     u_start_ = u_full;
     start_assembled_ = false;
@@ -37,15 +38,21 @@ Eigen::VectorXd PreloadNewton::predictor(double target, Eigen::VectorXd& jump) {
     // step, closed contact nodes onto their plates). The jump is taken with the tangent at the
     // start state, a smooth state (the last equilibrium), and the free DOFs' linear response to
     // it: assembling at the jumped state instead would see the strains of single displaced nodes.
+    if (predicted_ && predicted_target_ == target) {
+        jump = predicted_jump_;
+        return predicted_ur_;
+    }
     const int nf = tie_.free_dofs;
     Eigen::VectorXd ur = ur_;
     ur(nf + kTopUz) = target;
     jump = tie_.T * ur + offset_ - u_start_;
-    if (jump.lpNorm<Eigen::Infinity>() == 0.0) return ur;
-    assemble_start();
-    const Eigen::VectorXd r = Tt_ * (f_start_ + K_start_ * jump);  // the residual at the jumped state, linearised
-    const CholmodSolver solver(tie_reduce(K_start_, tie_).free, CholmodSolver::Kind::llt);
-    ur.head(nf) -= solver.solve(Eigen::VectorXd(r.head(nf)));
+    if (jump.lpNorm<Eigen::Infinity>() > 0.0) {
+        assemble_start();
+        const Eigen::VectorXd r = Tt_ * (f_start_ + K_start_ * jump);  // the residual at the jumped state, linearised
+        const CholmodSolver solver(tie_reduce(K_start_, tie_).free, CholmodSolver::Kind::llt);
+        ur.head(nf) -= solver.solve(Eigen::VectorXd(r.head(nf)));
+    }
+    predicted_target_ = target, predicted_ur_ = ur, predicted_jump_ = jump, predicted_ = true;
     return ur;
 }
 
@@ -101,6 +108,7 @@ double PreloadNewton::solve(double target, const std::string& what, double done)
         r_ = residual(ur_, true);  // residual and tangent at the new state
     }
     // The equilibrium is the next start state: its force and tangent are those just assembled.
+    predicted_ = false;
     u_start_ = u_full();
     f_start_ = f_int_;
     K_start_ = KT_;

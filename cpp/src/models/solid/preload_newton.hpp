@@ -60,6 +60,11 @@ private:
     Eigen::VectorXd f_start_;  // internal force and tangent at u_start_ (when start_assembled_)
     SparseMatrix K_start_;
     bool start_assembled_ = false;
+    // The last predictor() (its target, reduced state and jump), valid until the constraints or
+    // the state change: solve() takes the one the active set's last linear pass made.
+    double predicted_target_ = 0.0;
+    Eigen::VectorXd predicted_ur_, predicted_jump_;
+    bool predicted_ = false;
     int iterations_ = 0;
 };
 

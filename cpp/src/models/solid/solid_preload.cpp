@@ -81,17 +81,11 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
     auto settle = [&](double delta, const std::string& what) {
         const double done = 0.05 + 0.9 * out.path_displacement.size() / (request.steps + 2.0);
         int passes = 0;
-        auto next_pass = [&] {
-            if (++passes > request.max_active_set_iterations)
-                throw SolverError("preload: the seat contact did not settle in " +
-                                  std::to_string(request.max_active_set_iterations) + " active-set iterations (" + what + ")");
-            ++out.active_set_iterations;
-        };
         for (;;) {
             if (seats) {
                 const Eigen::VectorXd start = newton.start_state();
                 const double start_top = newton.top_uz();
-                const double tolerance = 10 * request.tolerance * k_linear * delta;  // the linear seat force
+                const double tolerance = pull_tolerance(k_linear * delta, delta);  // at the linear seat force
                 Eigen::VectorXd u, f;
                 // A few passes: where they cycle (a node closing and opening in turn), Newton decides.
                 for (int linear = 0; linear < kLinearPasses; ++linear) {
@@ -107,7 +101,10 @@ const PreloadResult& SolidModel::apply_preload(const PreloadRequest& request, co
             if (!seats) return force;
             const Eigen::VectorXd u = newton.u_full();
             if (!seats->update(u, newton.internal_force(), -delta, pull_tolerance(force, delta))) return force;
-            next_pass();
+            if (++passes > request.max_active_set_iterations)
+                throw SolverError("preload: the seat contact did not settle in " +
+                                  std::to_string(request.max_active_set_iterations) + " active-set iterations (" + what + ")");
+            ++out.active_set_iterations;
             newton.constrain(seats->tie(u, -delta), seats->offset(), u, -delta);
         }
     };
