@@ -38,6 +38,22 @@ def tied():
 
 
 def test_the_contact_state_is_a_contact_solution(seated):
+    _assert_contact_solution(seated)
+
+
+def test_the_default_mesh_settles_on_the_same_contact_points():
+    # The report's mesh (12/24), where the first guess once tilted the spring into an indefinite
+    # tangent: the linear active-set passes settle it (about 60 s), on a contact solution that
+    # closes the coarse mesh's points, the wire tip and 0.4 turn from it on each plate.
+    fine = SolidModel(cs.presets.paper(), mesh="default", preload=f"{DEFLECTION * 1e3:g}mm", seats="contact")
+    _assert_contact_solution(fine)
+    coarse = _seated("closed")
+    for side in ("bottom", "top"):
+        turns = [np.sort(m.mesh.theta[m.preload[f"{side}_contact"]]) / (2 * np.pi) for m in (fine, coarse)]
+        np.testing.assert_allclose(*turns, atol=1e-9)
+
+
+def _assert_contact_solution(seated):
     p = seated.preload
     spec = seated.spec
     force = p["force"]
