@@ -89,7 +89,9 @@ def test_gap_deck_options_are_checked(tmp_path):
     candidate = int(calculix.seat_gap_candidates(free)[0][0])
     mid_height = int(np.argmin(np.abs(free.mesh.nodes[:, 2] - GROUND.free_height / 2)))
     for kwargs, word in (({"deflections": [0.01, 0.005]}, "deflections"), ({"seating": [mid_height]}, "seating"),
-                         ({"stiffness": -1.0}, "stiffness"), ({"n_modes": 0}, "n_modes")):
+                         ({"stiffness": -1.0}, "stiffness"), ({"n_modes": 0}, "n_modes"),
+                         ({"deflections": [float("nan")]}, "deflections"), ({"tension": float("nan")}, "tension"),
+                         ({"residual": "0.5"}, "residual"), ({"n_modes": 2.5}, "n_modes")):
         args = {"deflections": [0.01], "seating": [candidate], **kwargs}
         with pytest.raises(cs.InvalidParameterError, match=word):
             calculix.write_gap_contact_deck(tmp_path / "x.inp", free, **args)

@@ -284,8 +284,9 @@ def write_gap_contact_deck(path, model, deflections, seating, n_modes: int = 8, 
             np.diff(deflections) <= 0):
         raise InvalidParameterError(f"deflections: must be increasing and > 0 m, got {deflections!r}")
     for name, value in (("stiffness", stiffness), ("tension", tension), ("residual", residual)):
-        if not (np.isfinite(value) and value > 0):
-            raise InvalidParameterError(f"{name}: must be > 0, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
+                np.isfinite(value) and value > 0):
+            raise InvalidParameterError(f"{name}: must be a finite number > 0, got {value!r}")
     for name, value in (("n_modes", n_modes), ("increments", increments)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise InvalidParameterError(f"{name}: must be an integer >= 1, got {value!r}")
