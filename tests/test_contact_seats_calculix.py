@@ -1,9 +1,10 @@
 """Contact seats against CalculiX's own unilateral contact (issue 18, part 2): frictionless plates
-on a ground-end spring, ccx's GAPUNI gap element on every candidate node (calculix.
-write_gap_contact_deck), so that ccx decides which nodes close and what each carries. The
-comparison: the seat force at 10, 15 and 20 mm (the issue's 1 %), the closed nodes and their
-forces, and the first 8 preloaded frequencies (the issue's 0.5 %). docs/validation.md,
-"Contact seats and ground ends"."""
+on a ground-end spring, with ccx deciding which nodes close and what each carries, in two
+independent contact formulations: its GAPUNI gap element on every candidate node (calculix.
+write_gap_contact_deck) and *CONTACT PAIR, node to surface, against rigid plates (calculix.
+write_pair_contact_deck). The comparison: the seat force at 10, 15 and 20 mm (the issue's 1 %),
+the closed nodes (and their forces), and the first 8 preloaded frequencies (the issue's 0.5 %).
+docs/validation.md, "Contact seats and ground ends"."""
 import dataclasses
 
 import numpy as np
@@ -34,16 +35,36 @@ def seated():
 
 
 @pytest.fixture(scope="module")
-def reference(seated, tmp_path_factory):
+def seating():
     # Our closed nodes at the first compared step only seat ccx's spring (held there, then
-    # released); from the release on the gaps alone hold it.
+    # released); from the release on ccx's contact alone holds it.
     first = SolidModel(GROUND, mesh=COARSE, preload=f"{COMPARED[0] * STEP * 1e3:g}mm", preload_steps=COMPARED[0],
                        seats="contact", friction="frictionless").preload
-    closed = np.concatenate([first["bottom_contact"], first["top_contact"]])
+    return np.concatenate([first["bottom_contact"], first["top_contact"]])
+
+
+@pytest.fixture(scope="module")
+def reference(seating, tmp_path_factory):
     free = SolidModel(GROUND, mesh=COARSE)
-    ref = calculix.run_gap_contact_frequencies(free, STEP * np.array(COMPARED), closed, n_modes=8,
+    ref = calculix.run_gap_contact_frequencies(free, STEP * np.array(COMPARED), seating, n_modes=8,
                                                residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx"))
-    return dict(ref, seating=closed)
+    return dict(ref, seating=seating)
+
+
+@pytest.fixture(scope="module")
+def pair_reference(seating, tmp_path_factory):
+    # c0 = 1 and a penalty of 1e16 N/m^3: ccx gives the wire tip's corner nodes (almost) no
+    # contact area (write_pair_contact_deck), so they need a contact element from afar and a
+    # large penalty not to sink (0.2 um here).
+    free = SolidModel(GROUND, mesh=COARSE)
+    return calculix.run_pair_contact_frequencies(free, STEP * np.array(COMPARED), seating, n_modes=8,
+                                                 residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx_pair"))
+
+
+@pytest.fixture(params=["reference", "pair_reference"])
+def either_reference(request):
+    """Each of ccx's two contact formulations in turn."""
+    return request.getfixturevalue(request.param)
 
 
 def test_the_compared_state_is_a_contact_solution(seated):
@@ -54,12 +75,12 @@ def test_the_compared_state_is_a_contact_solution(seated):
     assert p["max_penetration"] <= 1e-6 * GROUND.wire_diameter
 
 
-def test_force_deflection_against_calculix_gaps(seated, reference):
+def test_force_deflection_against_calculix_contact(seated, either_reference):
     ours = np.asarray(seated.preload["path_force"])[np.array(COMPARED) - 1]
     # The issue's 1 %. The differences come from ccx's residual (0.5 N allowed, 3e-4 of the
-    # seat force) and its 7 printed digits; the penalty (1e13 N/m) lets a closed node sink by
-    # 1e-10 m, 1e-8 of the deflection.
-    np.testing.assert_allclose(reference["force"], ours, rtol=1e-2)
+    # seat force) and its 7 printed digits; the gaps' penalty (1e13 N/m) lets a closed node sink
+    # by 1e-10 m, 1e-8 of the deflection, the contact pair's a corner node by 0.2 um.
+    np.testing.assert_allclose(either_reference["force"], ours, rtol=1e-2)
 
 
 def test_calculix_closes_the_same_nodes_with_the_same_forces(seated, reference):
@@ -78,10 +99,17 @@ def test_calculix_closes_the_same_nodes_with_the_same_forces(seated, reference):
     assert np.abs(force[~pressing]).max() <= RESIDUAL
 
 
-def test_preloaded_frequencies_against_calculix_gaps(seated, reference):
-    # The issue's 0.5 % on the first 8; ccx's perturbation step takes each gap's tangent at the
-    # state (closed: the penalty 1e13 N/m, open: 1e-3 N over the clearance).
-    np.testing.assert_allclose(reference["frequencies"], seated.modes(8).frequencies, rtol=5e-3)
+def test_calculix_contact_pair_presses_the_same_nodes(seated, pair_reference):
+    p = seated.preload
+    pressing = pair_reference["pressure"][-1] > 0  # every other candidate is open (no pressure)
+    assert set(pair_reference["candidates"][pressing].tolist()) == set(p["bottom_contact"]) | set(p["top_contact"])
+
+
+def test_preloaded_frequencies_against_calculix_contact(seated, either_reference):
+    # The issue's 0.5 % on the first 8; ccx's perturbation step takes each contact's tangent at
+    # the state (gaps: closed, the penalty 1e13 N/m, open, 1e-3 N over the clearance; the pair:
+    # the penalty times each node's contact area).
+    np.testing.assert_allclose(either_reference["frequencies"], seated.modes(8).frequencies, rtol=5e-3)
 
 
 def test_gap_deck_options_are_checked(tmp_path):
@@ -95,3 +123,16 @@ def test_gap_deck_options_are_checked(tmp_path):
         args = {"deflections": [0.01], "seating": [candidate], **kwargs}
         with pytest.raises(cs.InvalidParameterError, match=word):
             calculix.write_gap_contact_deck(tmp_path / "x.inp", free, **args)
+
+
+def test_pair_deck_options_are_checked(tmp_path):
+    free = SolidModel(GROUND, mesh=COARSE)
+    candidate = int(calculix.seat_gap_candidates(free)[0][0])
+    for kwargs, word in (({"friction": "coulomb"}, "friction"), ({"penalty": 0.0}, "penalty"),
+                         ({"clearance_ratio": float("inf")}, "clearance_ratio"), ({"divisions": 0}, "divisions"),
+                         ({"stick_slope": "1e15"}, "stick_slope"), ({"deflections": [-0.01]}, "deflections"),
+                         ({"friction": "sticking"}, "seating_displacements"),
+                         ({"friction": "sticking", "seating_displacements": [[0.0, 0.0]]}, "seating_displacements")):
+        args = {"deflections": [0.01], "seating": [candidate], **kwargs}
+        with pytest.raises(cs.InvalidParameterError, match=word):
+            calculix.write_pair_contact_deck(tmp_path / "x.inp", free, **args)

@@ -78,15 +78,20 @@ def _run(deck: Path, threads: int) -> float:
 
 
 def parse_frequencies(dat_text: str) -> np.ndarray:
-    """Frequencies [cycles/time] from the eigenvalue table of a ccx .dat file."""
+    """Frequencies [cycles/time] from the eigenvalue table of a ccx .dat file. An unsymmetric
+    stiffness (friction in contact) gives a complex table without the eigenvalue column (mode,
+    real part in rad/time and in cycles/time, imaginary part); the frequency is then the real
+    part's cycles/time."""
     block = dat_text.split("E I G E N V A L U E   O U T P U T", 1)
     if len(block) < 2:
         raise SolverError("no eigenvalue output in the ccx .dat file")
-    freqs = []
+    freqs, column = [], 3
     for line in block[1].splitlines():
         parts = line.split()
+        if not freqs and "MODE NO" in line:
+            column = 3 if "EIGENVALUE" in line else 2
         if len(parts) >= 4 and re.fullmatch(r"\d+", parts[0]):
-            freqs.append(float(parts[3]))
+            freqs.append(float(parts[column]))
         elif freqs and not parts:
             break
         elif freqs and "P A R T I C I P A T I O N" in line:
@@ -263,6 +268,66 @@ def _write_gap_seats(f, model, stiffness: float, tension: float) -> None:
         f.write("*GAP, ELSET=G%d\n%.13g, 0, 0, %d, , %.13g, %.13g\n" % (e, c, 1 if p == 0 else -1, stiffness, tension))
 
 
+def _check_contact_inputs(model, deflections, seating, numbers: dict, integers: dict):
+    """Validates the inputs of the contact decks: (deflections as an array, seating as 0-based
+    candidate nodes, {candidate: plate})."""
+    deflections = np.atleast_1d(np.asarray(deflections, dtype=float))
+    if deflections.ndim != 1 or not np.all(np.isfinite(deflections)) or deflections[0] <= 0 or np.any(
+            np.diff(deflections) <= 0):
+        raise InvalidParameterError(f"deflections: must be increasing and > 0 m, got {deflections!r}")
+    for name, value in numbers.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
+                np.isfinite(value) and value > 0):
+            raise InvalidParameterError(f"{name}: must be a finite number > 0, got {value!r}")
+    for name, value in integers.items():
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise InvalidParameterError(f"{name}: must be an integer >= 1, got {value!r}")
+    seating = np.asarray(seating, dtype=np.int64).reshape(-1)
+    candidates, plate, _ = seat_gap_candidates(model)
+    side = dict(zip(candidates.tolist(), plate.tolist()))
+    if len(seating) == 0 or any(int(i) not in side for i in seating):
+        raise InvalidParameterError("seating: must be candidate nodes (within one wire diameter of a plate)")
+    return deflections, seating, side
+
+
+def _write_contact_steps(f, deflections, held: str, seat: str, prints: str, residual: float, increments: int,
+                         n_modes: int) -> None:
+    """The steps of the contact decks: seat (the `seat` boundary lines hold the seating nodes, the
+    top plate moves to the first deflection), release (the contact alone holds the spring), one
+    NLGEOM step per further deflection (the top plate's set TOP_PLATE moves down), then
+    *FREQUENCY about the last state. `held` are the boundary lines of every step; `prints` the
+    output requests of each load step."""
+    top = lambda delta: "TOP_PLATE, 3, 3, %.13g\n" % -delta
+    n = int(increments)
+    # ccx's residual criterion is 0.005 x the mean nodal force of all elements, which the
+    # many open contacts bring down to 1e-4 N: the Newton iterations then go on past
+    # convergence until a contact flips and they diverge. So the mean force is given: the
+    # largest residual allowed is `residual` N.
+    controls = "*CONTROLS, PARAMETERS=FIELD\n0.005, 0.01, , %.13g\n" % (float(residual) / 0.005)
+    step = "*STEP, NLGEOM, INC=10000\n*STATIC%s\n" + controls
+    f.write("*BOUNDARY\n" + held)
+    # Automatic incrementation while seating: ccx cuts back where the contacts chatter.
+    f.write(step % "\n0.1, 1.0, 1e-8, 0.25" + "*BOUNDARY\n" + seat + top(deflections[0]) + "*END STEP\n")
+    f.write(step % ", DIRECT\n1.0, 1.0" + "*BOUNDARY, OP=NEW\n" + held + top(deflections[0]) + prints
+            + "*END STEP\n")
+    for delta in deflections[1:]:  # automatic incrementation: near a contact change ccx cuts back
+        f.write(step % ("\n%.13g, 1.0, 1e-6, %.13g" % (0.2 / n, 1.0 / n)) + "*BOUNDARY\n" + top(delta) + prints
+                + "*END STEP\n")
+    f.write(f"*STEP, PERTURBATION\n*FREQUENCY\n{int(n_modes)}\n*END STEP\n")
+
+
+def _frictionless_pin_lines(model) -> str:
+    pin_a, pin_b = frictionless_pins(model)
+    return "%d, 1, 2\n%d, 2, 2\n" % (pin_a + 1, pin_b + 1)
+
+
+def _seat_z_lines(model, seating, side, deflection: float) -> str:
+    """Boundary lines that hold each seating node's z on its plate (the top plate at deflection)."""
+    z, height = model.mesh.nodes[:, 2], model.spec.free_height
+    return "".join("%d, 3, 3, %.13g\n" % (i + 1, (height - deflection if side[int(i)] else 0.0) - z[i])
+                   for i in seating)
+
+
 def write_gap_contact_deck(path, model, deflections, seating, n_modes: int = 8, stiffness: float = 1e13,
                            tension: float = 1e-3, residual: float = 0.5, increments: int = 4) -> None:
     """Deck for frictionless contact seats of a ground-end spring, the contact chosen by CalculiX:
@@ -279,48 +344,102 @@ def write_gap_contact_deck(path, model, deflections, seating, n_modes: int = 8, 
     from its first iteration. So a first step holds the `seating` nodes (0-based candidates, e.g.
     our contact state's closed nodes) on their plates, bilaterally, at the first deflection; the
     next step releases them there (the gaps alone hold the spring from then on)."""
-    deflections = np.atleast_1d(np.asarray(deflections, dtype=float))
-    if deflections.ndim != 1 or not np.all(np.isfinite(deflections)) or deflections[0] <= 0 or np.any(
-            np.diff(deflections) <= 0):
-        raise InvalidParameterError(f"deflections: must be increasing and > 0 m, got {deflections!r}")
-    for name, value in (("stiffness", stiffness), ("tension", tension), ("residual", residual)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
-                np.isfinite(value) and value > 0):
-            raise InvalidParameterError(f"{name}: must be a finite number > 0, got {value!r}")
-    for name, value in (("n_modes", n_modes), ("increments", increments)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise InvalidParameterError(f"{name}: must be an integer >= 1, got {value!r}")
-    seating = np.asarray(seating, dtype=np.int64).reshape(-1)
-    candidates, plate, _ = seat_gap_candidates(model)
-    side = dict(zip(candidates.tolist(), plate.tolist()))
-    if len(seating) == 0 or any(int(i) not in side for i in seating):
-        raise InvalidParameterError("seating: must be candidate nodes (within one wire diameter of a plate)")
-    z, height = model.mesh.nodes[:, 2], model.spec.free_height
-    pin_a, pin_b = frictionless_pins(model)
-    held = "BOTTOM_PLATE, 1, 3\nTOP_PLATE, 1, 2\n%d, 1, 2\n%d, 2, 2\n" % (pin_a + 1, pin_b + 1)
-    top = lambda delta: "TOP_PLATE, 3, 3, %.13g\n" % -delta
-    seat = "".join("%d, 3, 3, %.13g\n" % (i + 1, (height - deflections[0] if side[int(i)] else 0.0) - z[i])
-                   for i in seating)  # on their plates
-    n = int(increments)
-    prints = "*NODE PRINT, NSET=PLATES\nRF\n"  # a plate node's reaction: its gap's force
-    # ccx's residual criterion is 0.005 x the mean nodal force of all elements, which the
-    # many open gaps (1e-3 N each) bring down to 1e-4 N: the Newton iterations then go on past
-    # convergence until a gap flips and they diverge. So the mean force is given: the largest
-    # residual allowed is `residual` N.
-    controls = "*CONTROLS, PARAMETERS=FIELD\n0.005, 0.01, , %.13g\n" % (float(residual) / 0.005)
-    step = "*STEP, NLGEOM, INC=10000\n*STATIC%s\n" + controls
+    deflections, seating, side = _check_contact_inputs(
+        model, deflections, seating, {"stiffness": stiffness, "tension": tension, "residual": residual},
+        {"n_modes": n_modes, "increments": increments})
+    held = "BOTTOM_PLATE, 1, 3\nTOP_PLATE, 1, 2\n" + _frictionless_pin_lines(model)
     with open(path, "w") as f:
         _write_mesh(f, model)
         _write_gap_seats(f, model, float(stiffness), float(tension))
-        f.write("*BOUNDARY\n" + held)
-        # Automatic incrementation while seating: ccx cuts back where the gaps chatter.
-        f.write(step % "\n0.1, 1.0, 1e-8, 0.25" + "*BOUNDARY\n" + seat + top(deflections[0]) + "*END STEP\n")
-        f.write(step % ", DIRECT\n1.0, 1.0" + "*BOUNDARY, OP=NEW\n" + held + top(deflections[0]) + prints
-                + "*END STEP\n")
-        for delta in deflections[1:]:  # automatic incrementation: near a contact change ccx cuts back
-            f.write(step % ("\n%.13g, 1.0, 1e-6, %.13g" % (0.2 / n, 1.0 / n)) + "*BOUNDARY\n" + top(delta) + prints
-                    + "*END STEP\n")
-        f.write(f"*STEP, PERTURBATION\n*FREQUENCY\n{int(n_modes)}\n*END STEP\n")
+        # a plate node's reaction: its gap's force
+        _write_contact_steps(f, deflections, held, _seat_z_lines(model, seating, side, deflections[0]),
+                             "*NODE PRINT, NSET=PLATES\nRF\n", residual, increments, n_modes)
+
+
+def _write_rigid_plates(f, model, divisions: int) -> None:
+    """The seats as CalculiX rigid bodies: per plate a 10 mm slab of divisions x divisions C3D8
+    elements over the spring's footprint (plus 20 mm), a *RIGID BODY on a reference node (node
+    sets BOTTOM_PLATE, TOP_PLATE: translations) and a rotation node (BOTTOM_ROT, TOP_ROT); the
+    face towards the wire is the master surface BOTTOM_FACE / TOP_FACE. The candidates
+    (seat_gap_candidates) of each plate are its slave node surface BOTTOM_SLAVE / TOP_SLAVE."""
+    n_nodes, n_elements = len(model.mesh.nodes), len(model.mesh.elements)
+    height = model.spec.free_height
+    candidates, plate, _ = seat_gap_candidates(model)
+    lo = model.mesh.nodes[:, :2].min(axis=0) - 0.02
+    hi = model.mesh.nodes[:, :2].max(axis=0) + 0.02
+    xs, ys = np.linspace(lo[0], hi[0], divisions + 1), np.linspace(lo[1], hi[1], divisions + 1)
+    grid = (divisions + 1) ** 2
+    node_id = lambda base, i, j, k: base + 1 + k * grid + j * (divisions + 1) + i
+    for side, (name, z_face, z_back, face) in enumerate((("BOTTOM", 0.0, -0.01, "S2"),
+                                                          ("TOP", height, height + 0.01, "S1"))):
+        base = n_nodes + side * (2 * grid + 2)
+        f.write(f"*NODE, NSET={name}_SLAB\n")
+        for k, z in enumerate((min(z_face, z_back), max(z_face, z_back))):
+            for j, y in enumerate(ys):
+                for i, x in enumerate(xs):
+                    f.write("%d, %.13g, %.13g, %.13g\n" % (node_id(base, i, j, k), x, y, z))
+        ref, rot = base + 2 * grid + 1, base + 2 * grid + 2
+        f.write(f"*NODE, NSET={name}_PLATE\n%d, 0, 0, %.13g\n*NODE, NSET={name}_ROT\n%d, 0, 0, %.13g\n"
+                % (ref, z_face, rot, z_face))
+        f.write(f"*ELEMENT, TYPE=C3D8, ELSET={name}_SLAB\n")
+        first = n_elements + 1 + side * divisions ** 2
+        for j in range(divisions):
+            for i in range(divisions):
+                quad = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)]
+                ids = [node_id(base, a, b, k) for k in (0, 1) for a, b in quad]
+                f.write("%d, %s\n" % (first + j * divisions + i, ", ".join(map(str, ids))))
+        f.write(f"*SOLID SECTION, ELSET={name}_SLAB, MATERIAL=WIRE\n")
+        f.write(f"*RIGID BODY, ELSET={name}_SLAB, REF NODE={ref}, ROT NODE={rot}\n")
+        f.write(f"*SURFACE, NAME={name}_FACE\n{name}_SLAB, {face}\n")
+        f.write(f"*NSET, NSET={name}_SLAVE\n" + "\n".join(str(i + 1) for i in candidates[plate == side]) + "\n")
+        f.write(f"*SURFACE, NAME={name}_SLAVE_SURFACE, TYPE=NODE\n{name}_SLAVE\n")
+
+
+def write_pair_contact_deck(path, model, deflections, seating, friction: str = "frictionless",
+                            seating_displacements=None, n_modes: int = 8, penalty: float = 1e16,
+                            tension: float = 1.0, clearance_ratio: float = 1.0, stick_slope: float = 1e15,
+                            divisions: int = 4, residual: float = 0.5, increments: int = 4) -> None:
+    """Deck for contact seats with CalculiX's own contact (*CONTACT PAIR, node to surface): the
+    plates are rigid bodies of C3D8 slabs (_write_rigid_plates) whose faces are the masters, the
+    candidate nodes the slaves; *SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR with slope
+    `penalty` [N/m^3], `tension` [Pa] at large clearance and c0 = `clearance_ratio`; sticking adds
+    *FRICTION with a large coefficient (10) and `stick_slope` [N/m^3]. Steps as in
+    write_gap_contact_deck (seat with the `seating` nodes held, release, one NLGEOM step per
+    deflection, *FREQUENCY), with the frictionless seats' three in-plane pins, or for sticking
+    the seating nodes held in all directions at `seating_displacements` (k x 3 [m], ours at the
+    first deflection). ccx gives a corner node of a quadratic face (almost) no contact area and
+    makes a contact element only within c0 sqrt(area) of the master: the default c0 = 1e-3 leaves
+    a tip corner node without one (it sinks tens of micrometres), hence c0 = 1 and a penalty large
+    for that area."""
+    if friction not in ("frictionless", "sticking"):
+        raise InvalidParameterError(f"friction: must be 'frictionless' or 'sticking', got {friction!r}")
+    deflections, seating, side = _check_contact_inputs(
+        model, deflections, seating, {"penalty": penalty, "tension": tension, "clearance_ratio": clearance_ratio,
+                                      "stick_slope": stick_slope, "residual": residual},
+        {"n_modes": n_modes, "increments": increments, "divisions": divisions})
+    held = "BOTTOM_PLATE, 1, 3\nBOTTOM_ROT, 1, 3\nTOP_PLATE, 1, 2\nTOP_ROT, 1, 3\n"
+    if friction == "frictionless":
+        held += _frictionless_pin_lines(model)
+        seat = _seat_z_lines(model, seating, side, deflections[0])
+    else:
+        u = np.asarray(seating_displacements, dtype=float) if seating_displacements is not None else None
+        if u is None or u.shape != (len(seating), 3) or not np.all(np.isfinite(u)):
+            raise InvalidParameterError("seating_displacements: sticking needs one finite row (ux, uy, uz) per "
+                                        "seating node")
+        seat = "".join("%d, %d, %d, %.13g\n" % (i + 1, c + 1, c + 1, u[k, c]) for k, i in enumerate(seating)
+                       for c in range(3))
+    with open(path, "w") as f:
+        _write_mesh(f, model)
+        _write_rigid_plates(f, model, int(divisions))
+        f.write("*SURFACE INTERACTION, NAME=SEAT\n*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR\n"
+                "%.13g, %.13g, %.13g\n" % (penalty, tension, clearance_ratio))
+        if friction == "sticking":
+            f.write("*FRICTION\n10, %.13g\n" % stick_slope)
+        for name in ("BOTTOM", "TOP"):
+            f.write(f"*CONTACT PAIR, INTERACTION=SEAT, TYPE=NODE TO SURFACE\n{name}_SLAVE_SURFACE, {name}_FACE\n")
+        _write_contact_steps(f, deflections, held, seat,
+                             "*NODE PRINT, NSET=TOP_PLATE\nRF\n*CONTACT PRINT\nCSTR\n",
+                             residual, increments, n_modes)
 
 
 def parse_node_table(dat_text: str, title: str, set_name: str) -> list:
@@ -341,6 +460,47 @@ def parse_node_table(dat_text: str, title: str, set_name: str) -> list:
             rows[int(parts[0])] = np.array([float(x) for x in parts[1:]])
         tables.append((float(m.group(1)), rows))
     return tables
+
+
+def run_pair_contact_frequencies(model, deflections, seating, friction: str = "frictionless",
+                                 seating_displacements=None, n_modes: int = 8, threads: int = 1, workdir=None,
+                                 **contact) -> Dict[str, object]:
+    """Runs write_pair_contact_deck's deck (`contact`: its penalty, tension, clearance_ratio,
+    stick_slope, divisions, residual, increments): {'force': the top plate's compressive force at
+    each of `deflections` [N], 'pressure': each candidate's contact pressure there (k x n, in
+    seat_gap_candidates' order; 0 where ccx made no contact element), 'candidates', 'plate',
+    'frequencies': Hz about the last state, 'seconds'}."""
+    text, seconds = _run_deck(lambda deck: write_pair_contact_deck(
+        deck, model, deflections, seating, friction, seating_displacements, n_modes, **contact), threads, workdir)
+    static = text.split("E I G E N V A L U E   O U T P U T", 1)[0]
+    candidates, plate, _ = seat_gap_candidates(model)
+    force, pressure = {}, {}
+    for time, rows in parse_node_table(static, "forces", "TOP_PLATE"):
+        if abs(time - round(time)) < 1e-9:  # the end of a load step (step 1 seats)
+            force[round(time)] = -next(iter(rows.values()))[2]  # TOP_PLATE: the reference node
+    for m in re.finditer(r"^ contact stress \(slave node,press,tang1,tang2\) for all contact elements and time +(\S+)$",
+                         static, re.M):
+        time = float(m.group(1))
+        if abs(time - round(time)) > 1e-9:
+            continue
+        rows = {}
+        for line in static[m.end():].splitlines()[1:]:
+            parts = line.split()
+            if not parts:
+                if rows:
+                    break
+                continue
+            rows[int(parts[0])] = float(parts[1])
+        pressure[round(time)] = np.array([rows.get(i + 1, 0.0) for i in candidates])
+    steps = list(range(2, len(np.atleast_1d(deflections)) + 2))
+    if sorted(force) != steps or sorted(pressure) != steps:
+        raise SolverError(f"ccx printed no plate reaction or contact stress at the end of some load steps "
+                          f"(total times {sorted(force)}, {sorted(pressure)})")
+    f = parse_frequencies(text)
+    if len(f) < n_modes:
+        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
+    return {"force": np.array([force[k] for k in steps]), "pressure": np.array([pressure[k] for k in steps]),
+            "candidates": candidates, "plate": plate, "frequencies": f[:n_modes], "seconds": seconds}
 
 
 def run_gap_contact_frequencies(model, deflections, seating, n_modes: int = 8, stiffness: float = 1e13,
