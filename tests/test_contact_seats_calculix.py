@@ -61,6 +61,17 @@ def pair_reference(seating, tmp_path_factory):
                                                  residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx_pair"))
 
 
+@pytest.fixture(scope="module")
+def sticking_reference(tmp_path_factory):
+    # Sticking plates seat the spring by themselves: ccx goes from the free state to the first
+    # compared deflection with its frictional contact alone and chooses every contact itself.
+    # One mode only: ccx's sticking frequencies are no reference (they exceed the bound that
+    # holding the stuck nodes sets; docs/validation.md, "*CONTACT PAIR, sticking").
+    free = SolidModel(GROUND, mesh=COARSE)
+    return calculix.run_pair_contact_frequencies(free, [COMPARED[0] * STEP], None, friction="sticking", n_modes=1,
+                                                 residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx_stick"))
+
+
 @pytest.fixture(params=["reference", "pair_reference"])
 def either_reference(request):
     """Each of ccx's two contact formulations in turn."""
@@ -112,12 +123,22 @@ def test_preloaded_frequencies_against_calculix_contact(seated, either_reference
     np.testing.assert_allclose(either_reference["frequencies"], seated.modes(8).frequencies, rtol=5e-3)
 
 
+def test_sticking_seats_close_the_nodes_calculix_chooses_with_its_force(sticking_reference):
+    seated = SolidModel(GROUND, mesh=COARSE, preload=f"{COMPARED[0] * STEP * 1e3:g}mm", preload_steps=COMPARED[0],
+                        seats="contact", friction="sticking")
+    p = seated.preload
+    # The issue's 1 % (measured: -1.3e-4, ccx's corner nodes sinking 0.2 um on their tiny areas).
+    np.testing.assert_allclose(sticking_reference["force"], [p["force"]], rtol=1e-2)
+    pressing = sticking_reference["pressure"][0] > 0
+    assert set(sticking_reference["candidates"][pressing].tolist()) == set(p["bottom_contact"]) | set(p["top_contact"])
+
+
 def test_gap_deck_options_are_checked(tmp_path):
     free = SolidModel(GROUND, mesh=COARSE)
     candidate = int(calculix.seat_gap_candidates(free)[0][0])
     mid_height = int(np.argmin(np.abs(free.mesh.nodes[:, 2] - GROUND.free_height / 2)))
     for kwargs, word in (({"deflections": [0.01, 0.005]}, "deflections"), ({"seating": [mid_height]}, "seating"),
-                         ({"stiffness": -1.0}, "stiffness"), ({"n_modes": 0}, "n_modes"),
+                         ({"seating": None}, "seating"), ({"stiffness": -1.0}, "stiffness"), ({"n_modes": 0}, "n_modes"),
                          ({"deflections": [float("nan")]}, "deflections"), ({"tension": float("nan")}, "tension"),
                          ({"residual": "0.5"}, "residual"), ({"n_modes": 2.5}, "n_modes")):
         args = {"deflections": [0.01], "seating": [candidate], **kwargs}
@@ -132,7 +153,8 @@ def test_pair_deck_options_are_checked(tmp_path):
                          ({"clearance_ratio": float("inf")}, "clearance_ratio"), ({"divisions": 0}, "divisions"),
                          ({"stick_slope": "1e15"}, "stick_slope"), ({"deflections": [-0.01]}, "deflections"),
                          ({"friction": "sticking"}, "seating_displacements"),
-                         ({"friction": "sticking", "seating_displacements": [[0.0, 0.0]]}, "seating_displacements")):
+                         ({"friction": "sticking", "seating_displacements": [[0.0, 0.0]]}, "seating_displacements"),
+                         ({"seating": None}, "seating")):
         args = {"deflections": [0.01], "seating": [candidate], **kwargs}
         with pytest.raises(cs.InvalidParameterError, match=word):
             calculix.write_pair_contact_deck(tmp_path / "x.inp", free, **args)

@@ -270,7 +270,7 @@ def _write_gap_seats(f, model, stiffness: float, tension: float) -> None:
 
 def _check_contact_inputs(model, deflections, seating, numbers: dict, integers: dict):
     """Validates the inputs of the contact decks: (deflections as an array, seating as 0-based
-    candidate nodes, {candidate: plate})."""
+    candidate nodes (None stays None: no seating), {candidate: plate})."""
     deflections = np.atleast_1d(np.asarray(deflections, dtype=float))
     if deflections.ndim != 1 or not np.all(np.isfinite(deflections)) or deflections[0] <= 0 or np.any(
             np.diff(deflections) <= 0):
@@ -282,21 +282,24 @@ def _check_contact_inputs(model, deflections, seating, numbers: dict, integers: 
     for name, value in integers.items():
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise InvalidParameterError(f"{name}: must be an integer >= 1, got {value!r}")
-    seating = np.asarray(seating, dtype=np.int64).reshape(-1)
     candidates, plate, _ = seat_gap_candidates(model)
     side = dict(zip(candidates.tolist(), plate.tolist()))
+    if seating is None:
+        return deflections, None, side
+    seating = np.asarray(seating, dtype=np.int64).reshape(-1)
     if len(seating) == 0 or any(int(i) not in side for i in seating):
         raise InvalidParameterError("seating: must be candidate nodes (within one wire diameter of a plate)")
     return deflections, seating, side
 
 
-def _write_contact_steps(f, deflections, held: str, seat: str, prints: str, residual: float, increments: int,
-                         n_modes: int) -> None:
+def _write_contact_steps(f, deflections, held: str, seat: Optional[str], prints: str, residual: float,
+                         increments: int, n_modes: int) -> None:
     """The steps of the contact decks: seat (the `seat` boundary lines hold the seating nodes, the
     top plate moves to the first deflection), release (the contact alone holds the spring), one
     NLGEOM step per further deflection (the top plate's set TOP_PLATE moves down), then
-    *FREQUENCY about the last state. `held` are the boundary lines of every step; `prints` the
-    output requests of each load step."""
+    *FREQUENCY about the last state. `seat` None: no seating, the first load step goes from the
+    free state to the first deflection with the contact alone. `held` are the boundary lines of
+    every step; `prints` the output requests of each load step."""
     top = lambda delta: "TOP_PLATE, 3, 3, %.13g\n" % -delta
     n = int(increments)
     # ccx's residual criterion is 0.005 x the mean nodal force of all elements, which the
@@ -307,9 +310,12 @@ def _write_contact_steps(f, deflections, held: str, seat: str, prints: str, resi
     step = "*STEP, NLGEOM, INC=10000\n*STATIC%s\n" + controls
     f.write("*BOUNDARY\n" + held)
     # Automatic incrementation while seating: ccx cuts back where the contacts chatter.
-    f.write(step % "\n0.1, 1.0, 1e-8, 0.25" + "*BOUNDARY\n" + seat + top(deflections[0]) + "*END STEP\n")
-    f.write(step % ", DIRECT\n1.0, 1.0" + "*BOUNDARY, OP=NEW\n" + held + top(deflections[0]) + prints
-            + "*END STEP\n")
+    if seat is None:
+        f.write(step % "\n0.05, 1.0, 1e-8, 0.25" + "*BOUNDARY\n" + top(deflections[0]) + prints + "*END STEP\n")
+    else:
+        f.write(step % "\n0.1, 1.0, 1e-8, 0.25" + "*BOUNDARY\n" + seat + top(deflections[0]) + "*END STEP\n")
+        f.write(step % ", DIRECT\n1.0, 1.0" + "*BOUNDARY, OP=NEW\n" + held + top(deflections[0]) + prints
+                + "*END STEP\n")
     for delta in deflections[1:]:  # automatic incrementation: near a contact change ccx cuts back
         f.write(step % ("\n%.13g, 1.0, 1e-6, %.13g" % (0.2 / n, 1.0 / n)) + "*BOUNDARY\n" + top(delta) + prints
                 + "*END STEP\n")
@@ -344,6 +350,9 @@ def write_gap_contact_deck(path, model, deflections, seating, n_modes: int = 8, 
     from its first iteration. So a first step holds the `seating` nodes (0-based candidates, e.g.
     our contact state's closed nodes) on their plates, bilaterally, at the first deflection; the
     next step releases them there (the gaps alone hold the spring from then on)."""
+    if seating is None:
+        raise InvalidParameterError("seating: frictionless plates need seating nodes (from the free state the "
+                                    "spring leans over between them)")
     deflections, seating, side = _check_contact_inputs(
         model, deflections, seating, {"stiffness": stiffness, "tension": tension, "residual": residual},
         {"n_modes": n_modes, "increments": increments})
@@ -407,7 +416,9 @@ def write_pair_contact_deck(path, model, deflections, seating, friction: str = "
     write_gap_contact_deck (seat with the `seating` nodes held, release, one NLGEOM step per
     deflection, *FREQUENCY), with the frictionless seats' three in-plane pins, or for sticking
     the seating nodes held in all directions at `seating_displacements` (k x 3 [m], ours at the
-    first deflection). ccx gives a corner node of a quadratic face (almost) no contact area and
+    first deflection). Sticking plates also seat the spring by themselves (friction keeps it
+    from leaning over): `seating` None lets ccx go from the free state to the first deflection
+    with its contact alone, choosing every contact itself. ccx gives a corner node of a quadratic face (almost) no contact area and
     makes a contact element only within c0 sqrt(area) of the master: the default c0 = 1e-3 leaves
     a tip corner node without one (it sinks tens of micrometres), hence c0 = 1 and a penalty large
     for that area."""
@@ -418,7 +429,12 @@ def write_pair_contact_deck(path, model, deflections, seating, friction: str = "
                                       "stick_slope": stick_slope, "residual": residual},
         {"n_modes": n_modes, "increments": increments, "divisions": divisions})
     held = "BOTTOM_PLATE, 1, 3\nBOTTOM_ROT, 1, 3\nTOP_PLATE, 1, 2\nTOP_ROT, 1, 3\n"
-    if friction == "frictionless":
+    if seating is None:
+        if friction == "frictionless":
+            raise InvalidParameterError("seating: frictionless plates need seating nodes (from the free state the "
+                                        "spring leans over between them)")
+        seat = None
+    elif friction == "frictionless":
         held += _frictionless_pin_lines(model)
         seat = _seat_z_lines(model, seating, side, deflections[0])
     else:
@@ -470,13 +486,14 @@ def run_pair_contact_frequencies(model, deflections, seating, friction: str = "f
     each of `deflections` [N], 'pressure': each candidate's contact pressure there (k x n, in
     seat_gap_candidates' order; 0 where ccx made no contact element), 'candidates', 'plate',
     'frequencies': Hz about the last state, 'seconds'}."""
+    first = 1 if seating is None else 2  # the total time at the end of the first load step
     text, seconds = _run_deck(lambda deck: write_pair_contact_deck(
         deck, model, deflections, seating, friction, seating_displacements, n_modes, **contact), threads, workdir)
     static = text.split("E I G E N V A L U E   O U T P U T", 1)[0]
     candidates, plate, _ = seat_gap_candidates(model)
     force, pressure = {}, {}
     for time, rows in parse_node_table(static, "forces", "TOP_PLATE"):
-        if abs(time - round(time)) < 1e-9:  # the end of a load step (step 1 seats)
+        if abs(time - round(time)) < 1e-9:  # the end of a load step
             force[round(time)] = -next(iter(rows.values()))[2]  # TOP_PLATE: the reference node
     for m in re.finditer(r"^ contact stress \(slave node,press,tang1,tang2\) for all contact elements and time +(\S+)$",
                          static, re.M):
@@ -492,7 +509,7 @@ def run_pair_contact_frequencies(model, deflections, seating, friction: str = "f
                 continue
             rows[int(parts[0])] = float(parts[1])
         pressure[round(time)] = np.array([rows.get(i + 1, 0.0) for i in candidates])
-    steps = list(range(2, len(np.atleast_1d(deflections)) + 2))
+    steps = list(range(first, len(np.atleast_1d(deflections)) + first))
     if sorted(force) != steps or sorted(pressure) != steps:
         raise SolverError(f"ccx printed no plate reaction or contact stress at the end of some load steps "
                           f"(total times {sorted(force)}, {sorted(pressure)})")
