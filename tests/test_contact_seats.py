@@ -114,6 +114,27 @@ def test_a_spring_that_is_not_seated_yet_is_marked_and_refused_as_the_final_stat
         SolidModel(cs.presets.paper(), mesh=COARSE, preload="10mm", preload_steps=1, seats="contact")
 
 
+def test_modes_near_a_mechanism_are_returned_and_equal_scipys():
+    # Frictionless plates at 12.5 mm: the ground-end spring is seated, yet close to leaning over
+    # between its plates (lowest mode 1.25 Hz against 30 Hz and up). |K x| of that mode is tiny
+    # against |K| |x|, so its residual relative to |K x| cannot reach 1e-6 (rounding alone gives
+    # about 5e-5 here); modes() used to refuse such pairs as unconverged. The pairs must
+    # come out and agree with scipy's shift-invert eigsh (SuperLU) on the same tangent matrices.
+    scipy_linalg = pytest.importorskip("scipy.sparse.linalg")
+    import scipy.sparse as sp
+
+    m = SolidModel(GROUND, mesh=COARSE, preload="12.5mm", preload_steps=5, seats="contact", friction="frictionless")
+    assert m.preload["path_seated"][-1]
+    modes = m.modes(10)
+    K, M = (sp.csc_matrix(a)[:m._core.free_dof_count, :m._core.free_dof_count] for a in m.reduced_matrices())
+    K, M = (a + sp.tril(a, -1).T for a in (sp.tril(K), sp.tril(M)))  # the lower triangle is the matrix
+    w = scipy_linalg.eigsh(K.tocsc(), 10, M.tocsc(), sigma=0.0, return_eigenvectors=False)
+    # Separated modes (> 10 % apart) have eigenvalues accurate to the square of the residual in
+    # both solvers: 1e-6 is a wide bound of both errors (measured: 5e-8 on the 1.25 Hz mode).
+    np.testing.assert_allclose(modes.frequencies, np.sort(np.sqrt(w)) / (2 * np.pi), rtol=1e-6)
+    assert modes.frequencies[0] < 0.1 * modes.frequencies[1]  # the near-mechanism mode is among them
+
+
 def test_contact_seats_need_a_preload_and_valid_options():
     for kwargs, word in (({"seats": "contact"}, "preload"), ({"seats": "glued", "preload": "5mm"}, "seats"),
                          ({"seats": "contact", "preload": "5mm", "friction": "greasy"}, "friction")):

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -20,6 +21,10 @@ namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
 constexpr double kMaxResidual = 1e-6;
+// How many times the rounding of one product K x - lambda M x a residual may be and still count
+// as converged (at_rounding_floor): the pair comes out of solves with the factor, the Lanczos
+// recurrence and the Rayleigh-Ritz step, each adding rounding of that size.
+constexpr double kRoundingFloorFactor = 1e3;
 
 // Spectra operation y = (K - sigma M)^-1 x on a CHOLMOD factorization made beforehand.
 // Spectra calls set_shift with the shift it was built with; the factorization must match.
@@ -102,9 +107,36 @@ RitzPairs spectra_path(CholmodShiftInvert& op, const SparseMatrix& M, double sig
 // block 16 112 in 7, and is no faster. Larger requests grow faster with wider blocks.
 int automatic_block_size(const EigenRequest& r) { return r.count > 30 ? 16 : 8; }
 
+// |A| |x| for a symmetric A given by its lower triangle: the componentwise bound of the
+// rounding in A x.
+Eigen::VectorXd absolute_product(const SparseMatrix& A_lower, const Eigen::VectorXd& x) {
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(x.size());
+    for (int j = 0; j < A_lower.outerSize(); ++j)
+        for (SparseMatrix::InnerIterator it(A_lower, j); it; ++it) {
+            const Eigen::Index i = it.row();
+            if (i < j) continue;
+            const double a = std::abs(it.value());
+            y(i) += a * std::abs(x(j));
+            if (i != j) y(j) += a * std::abs(x(i));
+        }
+    return y;
+}
+
+// True when the residual |K x - lambda M x| of a pair is no larger than the rounding that
+// computing it commits, within kRoundingFloorFactor: eps (|K| |x| + |lambda| |M| |x|). For a
+// mode far below the stiffest ones (a near-mechanism: |K x| = lambda |M x| tiny against
+// |K| |x|) the residual relative to |K x| cannot be small, however exact the pair.
+bool at_rounding_floor(const SparseMatrix& K, const SparseMatrix& M, const Eigen::VectorXd& x, double lambda,
+                       double residual) {
+    const double floor = std::numeric_limits<double>::epsilon() *
+                         (absolute_product(K, x) + std::abs(lambda) * absolute_product(M, x)).norm();
+    return residual <= kRoundingFloorFactor * floor;
+}
+
 // Rayleigh-Ritz on the span of X with K and M: exact M-orthonormality, also for clusters, and
 // the residual |K x - w^2 M x| / |K x| of every pair. Fills `out`; returns false with the reason
-// when the step fails or a residual exceeds kMaxResidual.
+// when the step fails or a residual exceeds kMaxResidual while it is above its rounding floor
+// (at_rounding_floor).
 bool rayleigh_ritz(const SparseMatrix& K, const SparseMatrix& M, const Eigen::MatrixXd& X, double lambda_max,
                    EigenSolution& out, std::string& failure) {
     const Eigen::MatrixXd KX = symmetric_product(K, X);
@@ -133,14 +165,15 @@ bool rayleigh_ritz(const SparseMatrix& K, const SparseMatrix& M, const Eigen::Ma
         residuals(j) = kn > 0.0 ? rn / kn : rn;
     }
     for (int j = 0; j < keep; ++j)
-        if (!(residuals(j) <= kMaxResidual) && std::abs(lambda(j)) > 1e-8 * std::abs(lambda(keep - 1))) {
+        if (!(residuals(j) <= kMaxResidual) && std::abs(lambda(j)) > 1e-8 * std::abs(lambda(keep - 1)) &&
+            !at_rounding_floor(K, M, X * Y.col(j), lambda(j), (KV.col(j) - lambda(j) * MV.col(j)).norm())) {
             // Name the likely causes (issue 20): a shifted matrix that is singular or nearly so
             // (a structure held by nothing: rigid-body modes at the shift), or more modes asked
             // for than the mass matrix carries (massless DOFs have no finite frequency).
             std::ostringstream msg;
             msg << "Lanczos did not converge to true modes: eigenpair " << j << " has residual "
                 << std::setprecision(3) << residuals(j)
-                << " > 1e-6; likely causes: K - sigma M singular or nearly so at the shift (is the structure "
+                << " > 1e-6 (and above the rounding of K x - w^2 M x); likely causes: K - sigma M singular or nearly so at the shift (is the structure "
                    "held? a spring with both seats free has rigid-body modes at 0 Hz), or more modes asked for "
                    "than the mass matrix carries (massless DOFs)";
             failure = msg.str();            return false;

@@ -45,7 +45,10 @@ struct EigenSolution {
 // max_frequency_hz (whichever is given; both -> the smaller set). The Ritz vectors are
 // refined by a final Rayleigh-Ritz step on K and M, so they are M-orthonormal to rounding
 // even for repeated eigenvalues. Throws InvalidParameter for bad requests and SolverError
-// when Lanczos does not converge or a residual exceeds 1e-6.
+// when Lanczos does not converge or a residual exceeds 1e-6 (relative to |K x|) while it is
+// more than 1e3 times the rounding of K x - w^2 M x (eps (|K| |x| + w^2 |M| |x|)): a mode far
+// below the stiffest ones, as at a near-mechanism, cannot get below 1e-6 relative to its
+// small |K x| however exact it is.
 EigenSolution solve_eigen(const SparseMatrix& K, const SparseMatrix& M, const EigenRequest& request,
                           const ProgressCallback& progress = {});
 
