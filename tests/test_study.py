@@ -446,3 +446,64 @@ def test_two_dask_workers_give_the_same_table_even_when_one_is_killed(tmp_path, 
     assert retried and all(isinstance(x["retries"], int) and x["retries"] >= 0 for x in ok)
     by_hash = {x["hash"]: x for x in records}
     assert all(by_hash[x["hash"]]["worker"]["pid"] != killed[0] for x in retried)  # finished elsewhere
+
+
+def test_an_installed_study_varies_the_ground_arc_on_contact_seats(tmp_path):
+    """The spring as installed (preload, contact seats) in a study of the ground arc: each row
+    is the solid model built directly with the same preload and seats; the rows differ (the
+    flat's extent moves the contact points); the settings that define it are checked."""
+    from coilspring.models import registry
+
+    base = dict(cs.presets.paper().to_dict(), ends="closed_ground")
+    d = make_definition(base, [parse_vary("ground_arc=0.2,0.25")], models=("solid",),
+                        analyses=("stiffness", "modes"), preload="50mm", seats="contact")
+    assert d.settings()["preload"] == "50mm" and d.settings()["seats"] == "contact"
+    r = run_study(d, tmp_path, workers=0, quiet=True, report=True)
+    assert [row["status"] for row in r.rows] == ["ok", "ok"]
+    spec = cs.SpringSpec.from_dict(table_spec(r, r.rows[1]))
+    assert spec.ground_arc == 0.25
+    m = registry.build("solid", spec, "coarse", preload="50mm", seats="contact").model
+    assert m.preload["force"] > 0 and m.seats == "contact"
+    # The same computation; Newton's tolerance (1e-9 of the force) bounds what rounding in the
+    # threads' assembly order could change.
+    assert r.rows[1]["solid.k_N_per_m"] == pytest.approx(m.static_stiffness(), rel=1e-8)
+    np.testing.assert_allclose([r.rows[1][f"solid.f{j}_Hz"] for j in range(1, 11)], m.modes(10).frequencies[:10],
+                               rtol=1e-8)
+    assert r.rows[0]["solid.k_N_per_m"] != r.rows[1]["solid.k_N_per_m"]
+    assert "installed: preload 50mm, contact seats" in (tmp_path / "index.html").read_text()
+    # An unloaded study's settings (its variants' hashes) are as before.
+    assert set(make_definition(base, [parse_vary("ground_arc=0.2,0.25")]).settings()) == {
+        "models", "mesh", "analyses", "band", "ride"}
+
+
+def test_installed_study_settings_are_checked():
+    base = cs.presets.paper().to_dict()
+    vary = [parse_vary("wire_diameter=0.038:0.042:2")]
+    for kwargs, words in (({"preload": "50"}, "study.preload"), ({"preload": 50.0}, "study.preload"),
+                          ({"seats": "glued", "preload": "50mm"}, "study.seats"),
+                          ({"seats": "contact"}, "study.seats: contact seats need study.preload"),
+                          ({"seats": "contact", "preload": "50mm", "models": ("chain",)}, "study.seats"),
+                          ({"preload": "50mm", "models": ("wave",)}, "study.preload: none of the models")):
+        with pytest.raises(InvalidParameterError, match=words):
+            make_definition(base, vary, **kwargs)
+    with pytest.raises(InvalidParameterError, match="vary.ground_arc: the base spring's ends are 'closed'"):
+        make_definition(base, [parse_vary("ground_arc=0.2,0.25")])
+    with pytest.raises(InvalidParameterError, match="vary.ends.values: ends are"):
+        parse_vary("ends=closed,ground")
+
+
+def test_installed_study_from_a_file_and_the_command_line(tmp_path, capsys):
+    from coilspring.cli import main
+
+    path = tmp_path / "installed.toml"
+    path.write_text('[study]\nmodels = ["solid"]\npreload = "40kN"\nseats = "contact"\n'
+                    '[base]\npreset = "paper"\nends = "closed_ground"\nground_arc = 0.25\n[vary]\nground_arc = {values = [0.2, 0.25]}\n')
+    d = load_study(path)
+    assert (d.preload, d.seats, d.models) == ("40kN", "contact", ("solid",))
+    assert load_study(path, seats="tied").seats == "tied"  # --seats replaces the file's
+    assert main(["study", "--vary", "active_coils=3.6,3.8", "--models", "chain", "--seats", "contact",
+                 "--out", str(tmp_path / "s")]) == 2
+    assert "study.seats: contact seats need study.preload" in capsys.readouterr().err
+    assert main(["study", "--vary", "active_coils=3.6,3.8", "--models", "chain", "--preload", "five mm",
+                 "--out", str(tmp_path / "s")]) == 2
+    assert "study.preload" in capsys.readouterr().err

@@ -27,6 +27,10 @@ def add_parser(sub):
     p.add_argument("--seed", type=int, default=None, help="seed of a latin-hypercube/sobol design (default: 0)")
     p.add_argument("--models", default=None, help="comma list of models (default: chain,wave)")
     p.add_argument("--mesh", default=None, choices=MESH_LEVELS, help="mesh level of every model (default: coarse)")
+    p.add_argument("--preload", default=None, metavar="50mm|40kN",
+                   help="the spring as installed: every model that has a preload computes it preloaded (default: unloaded)")
+    p.add_argument("--seats", default=None, choices=("tied", "contact"),
+                   help="the solid and flexible models' seats (contact needs --preload; default: tied)")
     p.add_argument("--workers", type=int, default=None,
                    help="local worker processes (default: the CPUs available; 0 = run in this process)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:8786",
@@ -45,7 +49,8 @@ def _definition(args):
 
     variables = [parse_vary(text) for text in args.vary]
     models = None if args.models is None else tuple(m.strip() for m in args.models.split(",") if m.strip())
-    overrides = dict(design=args.design, samples=args.samples, seed=args.seed, models=models, mesh=args.mesh)
+    overrides = dict(design=args.design, samples=args.samples, seed=args.seed, models=models, mesh=args.mesh,
+                     preload=args.preload, seats=args.seats)
     if args.study is not None:
         if args.base is not None:
             raise InvalidParameterError("--base: the study file's [base] gives the base spring; drop --base")

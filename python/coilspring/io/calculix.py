@@ -461,9 +461,21 @@ def write_pair_contact_deck(path, model, deflections, seating, friction: str = "
 def parse_node_table(dat_text: str, title: str, set_name: str) -> list:
     """Every `title` table (e.g. "displacements", "forces") printed for node set `set_name` in a
     ccx .dat text, in order: a list of (total time, {node (1-based): row})."""
+    return _parse_tables(dat_text, r"^ %s \(.*?\) for set %s and time +(\S+)$" % (re.escape(title), re.escape(set_name)))
+
+
+def parse_contact_stress(dat_text: str) -> list:
+    """Every contact stress table (*CONTACT PRINT, CSTR) in a ccx .dat text, in order: a list of
+    (total time, {slave node (1-based): (pressure, shear 1, shear 2) [Pa]})."""
+    return _parse_tables(dat_text, r"^ contact stress \(slave node,press,tang1,tang2\) for all contact elements "
+                                   r"and time +(\S+)$")
+
+
+def _parse_tables(dat_text: str, header: str) -> list:
+    """The tables whose header line matches `header` (its group 1: the total time): a list of
+    (time, {first column: the row's other numbers})."""
     tables = []
-    pattern = re.compile(r"^ %s \(.*?\) for set %s and time +(\S+)$" % (re.escape(title), re.escape(set_name)), re.M)
-    for m in pattern.finditer(dat_text):
+    for m in re.compile(header, re.M).finditer(dat_text):
         rows = {}
         for line in dat_text[m.end():].splitlines()[1:]:
             parts = line.split()
@@ -495,20 +507,9 @@ def run_pair_contact_frequencies(model, deflections, seating, friction: str = "f
     for time, rows in parse_node_table(static, "forces", "TOP_PLATE"):
         if abs(time - round(time)) < 1e-9:  # the end of a load step
             force[round(time)] = -next(iter(rows.values()))[2]  # TOP_PLATE: the reference node
-    for m in re.finditer(r"^ contact stress \(slave node,press,tang1,tang2\) for all contact elements and time +(\S+)$",
-                         static, re.M):
-        time = float(m.group(1))
-        if abs(time - round(time)) > 1e-9:
-            continue
-        rows = {}
-        for line in static[m.end():].splitlines()[1:]:
-            parts = line.split()
-            if not parts:
-                if rows:
-                    break
-                continue
-            rows[int(parts[0])] = float(parts[1])
-        pressure[round(time)] = np.array([rows.get(i + 1, 0.0) for i in candidates])
+    for time, rows in parse_contact_stress(static):
+        if abs(time - round(time)) < 1e-9:
+            pressure[round(time)] = np.array([rows[i + 1][0] if i + 1 in rows else 0.0 for i in candidates])
     steps = list(range(first, len(np.atleast_1d(deflections)) + first))
     if sorted(force) != steps or sorted(pressure) != steps:
         raise SolverError(f"ccx printed no plate reaction or contact stress at the end of some load steps "

@@ -86,7 +86,9 @@ def write_study_report(definition, result) -> Path:
            + (f", {definition.samples} samples, seed {definition.seed}" if definition.samples else "")
            + f"): {counts['ok']} ran, {counts['invalid']} invalid, {counts['failed']} failed"
            + (f", {counts['missing']} not run yet" if counts["missing"] else "")
-           + f". Models {', '.join(definition.models)} at mesh level '{definition.mesh}'; analyses "
+           + f". Models {', '.join(definition.models)} at mesh level '{definition.mesh}'"
+           + (f", installed: preload {definition.preload}, {definition.seats} seats" if definition.preload else "")
+           + "; analyses "
            f"{', '.join(definition.analyses)}; band {definition.band[0]:g}-{definition.band[1]:g} Hz. "
            f"This run computed {len(result.computed)} variants ({result.executor}) and found "
            f"{len(result.skipped)} done, in {result.seconds:.1f} s.", "note")

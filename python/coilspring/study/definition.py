@@ -15,7 +15,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 from coilspring.errors import InvalidParameterError
 from coilspring.models import registry
 from coilspring.presets import PRESETS, by_name
-from coilspring.spec import Damping, Material, SpringSpec, load_spec
+from coilspring.spec import END_TYPES, Damping, Material, SpringSpec, load_spec
 from coilspring.study import ride as study_ride
 
 try:
@@ -31,7 +31,7 @@ DEFAULT_MODELS = ("chain", "wave")
 DEFAULT_BAND = (1.0, 200.0)
 #: Spec fields a study may vary: the sizes, the end type, and material/damping constants by dotted name.
 SIZE_FIELDS = ("wire_diameter", "mean_diameter", "total_coils", "active_coils", "free_height", "active_pitch")
-VARIABLE_FIELDS = (SIZE_FIELDS + ("ends",)
+VARIABLE_FIELDS = (SIZE_FIELDS + ("ends", "ground_arc")
                    + tuple(f"material.{f.name}" for f in dataclasses.fields(Material))
                    + tuple(f"damping.{f.name}" for f in dataclasses.fields(Damping)))
 #: Varying one elastic constant drops this one from the base, so that the other two define it
@@ -107,11 +107,21 @@ class StudyDefinition:
     limits: Tuple[Limit, ...] = ()
     ride: Optional[dict] = None  # resolved ride settings (study/ride.py): fatigue damage per km
     name: str = "study"
+    # The spring as installed (docs/study.md, "Installed springs"): the models' preload ("50mm",
+    # "40kN"; None: unloaded) and the solid model's seats ("tied" or "contact").
+    preload: Optional[str] = None
+    seats: str = "tied"
 
     def settings(self) -> dict:
-        """What every variant's result depends on besides its spec (part of its hash)."""
-        return {"models": list(self.models), "mesh": self.mesh, "analyses": list(self.analyses),
-                "band": list(self.band), "ride": self.ride}
+        """What every variant's result depends on besides its spec (part of its hash). The
+        installed settings only when given, so that the hashes of unloaded studies stay."""
+        out = {"models": list(self.models), "mesh": self.mesh, "analyses": list(self.analyses),
+               "band": list(self.band), "ride": self.ride}
+        if self.preload is not None:
+            out["preload"] = self.preload
+        if self.seats != "tied":
+            out["seats"] = self.seats
+        return out
 
     def to_dict(self) -> dict:
         return {"name": self.name, "base": self.base, "design": self.design, "samples": self.samples,
@@ -143,13 +153,13 @@ def make_variable(name: str, low=None, high=None, count=None, values=None) -> Va
         if not isinstance(values, (list, tuple)) or not values:
             raise InvalidParameterError(f"{key}.values: must be a non-empty list")
         if name == "ends":
-            bad = [v for v in values if v not in ("closed", "open")]
+            bad = [v for v in values if v not in END_TYPES]
             if bad:
-                raise InvalidParameterError(f"{key}.values: ends are 'closed' or 'open', got {bad[0]!r}")
+                raise InvalidParameterError(f"{key}.values: ends are {', '.join(map(repr, END_TYPES))}, got {bad[0]!r}")
             return Variable(name, values=tuple(values))
         return Variable(name, values=tuple(_number(f"{key}.values", v) for v in values))
     if name == "ends":
-        raise InvalidParameterError(f"{key}: the end type takes values = ['closed', 'open'], not a range")
+        raise InvalidParameterError(f"{key}: the end type takes values = {list(END_TYPES)!r}, not a range")
     if low is None or high is None:
         raise InvalidParameterError(f"{key}: needs min and max (and count for a full factorial), or values")
     low, high = _number(f"{key}.min", low), _number(f"{key}.max", high)
@@ -225,12 +235,14 @@ def apply_values(base: dict, values: Dict[str, object]) -> dict:
                 data[group].pop(drop, None)
         else:
             data[name] = value
+    if data.get("ends") != "closed_ground":
+        data.pop("ground_arc", None)  # a ground arc applies to ground ends only (ends varied)
     return data
 
 
 def make_definition(base: dict, variables: Sequence[Variable], *, design="full-factorial", samples=None, seed=0,
                     models=DEFAULT_MODELS, mesh="coarse", analyses=ANALYSES, band=DEFAULT_BAND, limits=(),
-                    ride=None, name="study") -> StudyDefinition:
+                    ride=None, name="study", preload=None, seats="tied") -> StudyDefinition:
     """Checks every setting and returns the definition (errors name the TOML key)."""
     if design not in DESIGNS:
         raise InvalidParameterError(f"study.design: unknown design {design!r}; allowed: {', '.join(DESIGNS)}")
@@ -252,6 +264,9 @@ def make_definition(base: dict, variables: Sequence[Variable], *, design="full-f
             raise InvalidParameterError(f"study.samples: a {design} design needs the number of variants (>= 1)")
         samples = _integer("study.samples", samples)
     seed = _integer("study.seed", seed, minimum=0)
+    if "ground_arc" in names and "ends" not in names and base.get("ends") != "closed_ground":
+        raise InvalidParameterError(f"vary.ground_arc: the base spring's ends are {base.get('ends')!r}; a ground arc "
+                                    "needs ends = 'closed_ground' ([base] ends, or vary ends)")
     models = tuple(models)
     if not models:
         raise InvalidParameterError("study.models: at least one model")
@@ -274,9 +289,38 @@ def make_definition(base: dict, variables: Sequence[Variable], *, design="full-f
         check_limit_column(limit.column, models, analyses, ride)
     if ride is not None:
         ride = study_ride.normalise(ride)
+    preload, seats = _installed(preload, seats, models)
     return StudyDefinition(base=base, variables=tuple(variables), design=design, samples=samples, seed=seed,
                            models=models, mesh=mesh, analyses=analyses, band=band, limits=tuple(limits),
-                           ride=ride, name=str(name))
+                           ride=ride, name=str(name), preload=preload, seats=seats)
+
+
+def _installed(preload, seats, models):
+    """Checks study.preload and study.seats: (the preload as given, or None; the seats)."""
+    from coilspring.models.preload import parse_preload
+    from coilspring.models.solid import SEATS
+
+    if preload is not None:
+        if not isinstance(preload, str):
+            raise InvalidParameterError(f"study.preload: an installed deflection or force such as '50mm' or '40kN', "
+                                        f"got {preload!r}")
+        try:
+            parse_preload(preload)
+        except InvalidParameterError as err:
+            raise InvalidParameterError(f"study.{err}") from None
+        if not set(models) & set(registry.PRELOAD_MODELS):
+            raise InvalidParameterError(f"study.preload: none of the models {', '.join(models)} has a preload; "
+                                        f"these do: {', '.join(registry.PRELOAD_MODELS)}")
+    if seats not in SEATS:
+        raise InvalidParameterError(f"study.seats: must be one of {', '.join(SEATS)}, got {seats!r}")
+    if seats != "tied":
+        if preload is None:
+            raise InvalidParameterError("study.seats: contact seats need study.preload (the free spring touches "
+                                        "its plates at points only)")
+        if not set(models) & {"solid", "flexible"}:
+            raise InvalidParameterError(f"study.seats: only the solid and flexible models have contact seats, "
+                                        f"not {', '.join(models)}")
+    return preload, seats
 
 
 def check_limit_column(column: str, models, analyses, ride) -> None:
@@ -312,7 +356,7 @@ def _limits(table) -> List[Limit]:
     return out
 
 
-_STUDY_KEYS = {"name", "design", "samples", "seed", "models", "mesh", "analyses", "band"}
+_STUDY_KEYS = {"name", "design", "samples", "seed", "models", "mesh", "analyses", "band", "preload", "seats"}
 _TOP_KEYS = {"study", "base", "vary", "limits", "ride"}
 
 

@@ -90,7 +90,8 @@ def _model_outputs(name, spec, task, cache, out, timings):
     entry = registry.MODELS[name]
     analyses = task["analyses"]
     t = time.perf_counter()
-    model = registry.build(name, spec, task["mesh"], cache=cache).model
+    model = registry.build(name, spec, task["mesh"], cache=cache, preload=task.get("preload"),
+                           seats=task.get("seats", "tied")).model
     timings[f"{name}.build"] = time.perf_counter() - t
     k = None
     if "stiffness" in analyses or "kt_peak" in analyses:
