@@ -6,6 +6,7 @@ write_pair_contact_deck). The comparison: the seat force at 10, 15 and 20 mm (th
 the closed nodes (and their forces), and the first 8 preloaded frequencies (the issue's 0.5 %).
 docs/validation.md, "Contact seats and ground ends"."""
 import dataclasses
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ STEP = 5e-3
 # (two closed nodes per plate at 10 mm, three at 20 mm), a change of contact state that ccx
 # finds by itself.
 COMPARED = (2, 3, 4)
+GAP_COMPARED = (2, 4)  # the gap elements at 10 and 20 mm only: ccx's slowest run, 15 mm is the pair's
 RESIDUAL = 0.5  # N, the largest residual force ccx is given (run_gap_contact_frequencies' default)
 
 
@@ -44,32 +46,48 @@ def seating():
 
 
 @pytest.fixture(scope="module")
-def reference(seating, tmp_path_factory):
+def ccx_runs(seating, tmp_path_factory):
+    """ccx's three contact runs, two at a time (each runs on one thread; the machines have two
+    cores or more): its gap elements and its *CONTACT PAIR, both seated with our closed nodes
+    at the first compared step and released there, and its frictional *CONTACT PAIR from the
+    free state."""
     free = SolidModel(GROUND, mesh=COARSE)
-    ref = calculix.run_gap_contact_frequencies(free, STEP * np.array(COMPARED), seating, n_modes=8,
-                                               residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx"))
-    return dict(ref, seating=seating)
+    deflections = STEP * np.array(COMPARED)
+    dirs = {name: tmp_path_factory.mktemp(name) for name in ("ccx_gap", "ccx_pair", "ccx_stick")}
+    jobs = {
+        "gap": lambda: calculix.run_gap_contact_frequencies(free, STEP * np.array(GAP_COMPARED), seating, n_modes=8,
+                                                            residual=RESIDUAL, workdir=dirs["ccx_gap"]),
+        # c0 = 1 and a penalty of 1e16 N/m^3: ccx gives the wire tips' corner nodes (almost) no
+        # contact area (write_pair_contact_deck), so they need a contact element from afar and a
+        # large penalty not to sink (0.2 um here).
+        "pair": lambda: calculix.run_pair_contact_frequencies(free, deflections, seating, n_modes=8,
+                                                              residual=RESIDUAL, workdir=dirs["ccx_pair"]),
+        # Sticking plates seat the spring by themselves: ccx goes from the free state to the
+        # first compared deflection with its frictional contact alone and chooses every contact
+        # itself. One mode only: ccx's sticking frequencies are no reference (they exceed the
+        # bound that holding the stuck nodes sets; docs/validation.md, "*CONTACT PAIR, sticking").
+        "sticking": lambda: calculix.run_pair_contact_frequencies(free, deflections[:1], None, friction="sticking",
+                                                                  n_modes=1, residual=RESIDUAL,
+                                                                  workdir=dirs["ccx_stick"]),
+    }
+    with ThreadPoolExecutor(max_workers=2) as pool:  # the longest (gap) first
+        futures = {name: pool.submit(job) for name, job in jobs.items()}
+        return {name: f.result() for name, f in futures.items()}
 
 
 @pytest.fixture(scope="module")
-def pair_reference(seating, tmp_path_factory):
-    # c0 = 1 and a penalty of 1e16 N/m^3: ccx gives the wire tip's corner nodes (almost) no
-    # contact area (write_pair_contact_deck), so they need a contact element from afar and a
-    # large penalty not to sink (0.2 um here).
-    free = SolidModel(GROUND, mesh=COARSE)
-    return calculix.run_pair_contact_frequencies(free, STEP * np.array(COMPARED), seating, n_modes=8,
-                                                 residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx_pair"))
+def reference(seating, ccx_runs):
+    return dict(ccx_runs["gap"], seating=seating, steps=GAP_COMPARED)
 
 
 @pytest.fixture(scope="module")
-def sticking_reference(tmp_path_factory):
-    # Sticking plates seat the spring by themselves: ccx goes from the free state to the first
-    # compared deflection with its frictional contact alone and chooses every contact itself.
-    # One mode only: ccx's sticking frequencies are no reference (they exceed the bound that
-    # holding the stuck nodes sets; docs/validation.md, "*CONTACT PAIR, sticking").
-    free = SolidModel(GROUND, mesh=COARSE)
-    return calculix.run_pair_contact_frequencies(free, [COMPARED[0] * STEP], None, friction="sticking", n_modes=1,
-                                                 residual=RESIDUAL, workdir=tmp_path_factory.mktemp("ccx_stick"))
+def pair_reference(ccx_runs):
+    return dict(ccx_runs["pair"], steps=COMPARED)
+
+
+@pytest.fixture(scope="module")
+def sticking_reference(ccx_runs):
+    return ccx_runs["sticking"]
 
 
 @pytest.fixture(params=["reference", "pair_reference"])
@@ -87,7 +105,7 @@ def test_the_compared_state_is_a_contact_solution(seated):
 
 
 def test_force_deflection_against_calculix_contact(seated, either_reference):
-    ours = np.asarray(seated.preload["path_force"])[np.array(COMPARED) - 1]
+    ours = np.asarray(seated.preload["path_force"])[np.array(either_reference["steps"]) - 1]
     # The issue's 1 %. The differences come from ccx's residual (0.5 N allowed, 3e-4 of the
     # seat force) and its 7 printed digits; the gaps' penalty (1e13 N/m) lets a closed node sink
     # by 1e-10 m, 1e-8 of the deflection, the contact pair's a corner node by 0.2 um.
