@@ -47,8 +47,8 @@ def seating():
 
 @pytest.fixture(scope="module")
 def ccx_runs(seating, tmp_path_factory):
-    """ccx's three contact runs, two at a time (each runs on one thread; the machines have two
-    cores or more): its gap elements and its *CONTACT PAIR, both seated with our closed nodes
+    """ccx's three contact runs at once (each on one thread: on two cores 120 s instead of 220 s
+    one after the other): its gap elements and its *CONTACT PAIR, both seated with our closed nodes
     at the first compared step and released there, and its frictional *CONTACT PAIR from the
     free state."""
     free = SolidModel(GROUND, mesh=COARSE)
@@ -70,7 +70,7 @@ def ccx_runs(seating, tmp_path_factory):
                                                                   n_modes=1, residual=RESIDUAL,
                                                                   workdir=dirs["ccx_stick"]),
     }
-    with ThreadPoolExecutor(max_workers=2) as pool:  # the longest (gap) first
+    with ThreadPoolExecutor(max_workers=3) as pool:
         futures = {name: pool.submit(job) for name, job in jobs.items()}
         return {name: f.result() for name, f in futures.items()}
 
