@@ -173,9 +173,9 @@ bool rayleigh_ritz(const SparseMatrix& K, const SparseMatrix& M, const Eigen::Ma
             std::ostringstream msg;
             msg << "Lanczos did not converge to true modes: eigenpair " << j << " has residual "
                 << std::setprecision(3) << residuals(j)
-                << " > 1e-6 (and above the rounding of K x - w^2 M x); likely causes: K - sigma M singular or nearly so at the shift (is the structure "
-                   "held? a spring with both seats free has rigid-body modes at 0 Hz), or more modes asked for "
-                   "than the mass matrix carries (massless DOFs)";
+                << " > 1e-6 (and above the rounding of K x - w^2 M x); likely causes: K - sigma M singular or "
+                   "nearly so at the shift (is the structure held? a spring with both seats free has rigid-body "
+                   "modes at 0 Hz), or more modes asked for than the mass matrix carries (massless DOFs)";
             failure = msg.str();            return false;
         }
     out.eigenvalues = lambda.head(keep);

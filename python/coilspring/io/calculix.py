@@ -99,6 +99,14 @@ def parse_frequencies(dat_text: str) -> np.ndarray:
     return np.asarray(freqs)
 
 
+def _first_frequencies(dat_text: str, n_modes: int) -> np.ndarray:
+    """The first n_modes frequencies of a ccx .dat text; a SolverError when it has fewer."""
+    f = parse_frequencies(dat_text)
+    if len(f) < n_modes:
+        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
+    return f[:n_modes]
+
+
 def parse_total_reaction(dat_text: str) -> np.ndarray:
     """Total reaction force (3) of the printed node set from a ccx .dat file."""
     m = re.search(r"total force.*?\n\s*\n?\s*([-+0-9.Ee]+)\s+([-+0-9.Ee]+)\s+([-+0-9.Ee]+)", dat_text, re.S)
@@ -113,10 +121,7 @@ def run_frequencies(model, n_modes: int = 8, threads: int = 1, workdir=None) -> 
         deck = Path(tmp) / "modes.inp"
         write_frequency_deck(deck, model, n_modes)
         seconds = _run(deck, threads)
-        f = parse_frequencies((Path(tmp) / "modes.dat").read_text())
-    if len(f) < n_modes:
-        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
-    return {"frequencies": f[:n_modes], "seconds": seconds}
+        return {"frequencies": _first_frequencies((Path(tmp) / "modes.dat").read_text(), n_modes), "seconds": seconds}
 
 
 def run_static_axial(model, dz: float = 1e-3, threads: int = 1, workdir=None) -> Dict[str, float]:
@@ -182,10 +187,7 @@ def _run_static_then_frequencies(write_deck, n_modes: int, threads: int, workdir
     write_deck(path), runs it: {'force': minus the reaction's z [N], 'frequencies', 'seconds'}."""
     text, seconds = _run_deck(write_deck, threads, workdir)
     rf = parse_last_total_reaction(text.split("E I G E N V A L U E   O U T P U T", 1)[0])
-    f = parse_frequencies(text)
-    if len(f) < n_modes:
-        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
-    return {"force": float(-rf[2]), "frequencies": f[:n_modes], "seconds": seconds}
+    return {"force": float(-rf[2]), "frequencies": _first_frequencies(text, n_modes), "seconds": seconds}
 
 
 def write_held_preload_deck(path, model, nodes, displacements, top_nodes, n_modes: int = 8,
@@ -268,9 +270,9 @@ def _write_gap_seats(f, model, stiffness: float, tension: float) -> None:
         f.write("*GAP, ELSET=G%d\n%.13g, 0, 0, %d, , %.13g, %.13g\n" % (e, c, 1 if p == 0 else -1, stiffness, tension))
 
 
-def _check_contact_inputs(model, deflections, seating, numbers: dict, integers: dict):
+def _check_contact_inputs(model, deflections, seating, numbers: dict, integers: dict, seating_required: bool = True):
     """Validates the inputs of the contact decks: (deflections as an array, seating as 0-based
-    candidate nodes (None stays None: no seating), {candidate: plate})."""
+    candidate nodes (None stays None: no seating, where not required), {candidate: plate})."""
     deflections = np.atleast_1d(np.asarray(deflections, dtype=float))
     if deflections.ndim != 1 or not np.all(np.isfinite(deflections)) or deflections[0] <= 0 or np.any(
             np.diff(deflections) <= 0):
@@ -285,6 +287,9 @@ def _check_contact_inputs(model, deflections, seating, numbers: dict, integers: 
     candidates, plate, _ = seat_gap_candidates(model)
     side = dict(zip(candidates.tolist(), plate.tolist()))
     if seating is None:
+        if seating_required:
+            raise InvalidParameterError("seating: frictionless plates need seating nodes (from the free state the "
+                                        "spring leans over between them)")
         return deflections, None, side
     seating = np.asarray(seating, dtype=np.int64).reshape(-1)
     if len(seating) == 0 or any(int(i) not in side for i in seating):
@@ -350,9 +355,6 @@ def write_gap_contact_deck(path, model, deflections, seating, n_modes: int = 8, 
     from its first iteration. So a first step holds the `seating` nodes (0-based candidates, e.g.
     our contact state's closed nodes) on their plates, bilaterally, at the first deflection; the
     next step releases them there (the gaps alone hold the spring from then on)."""
-    if seating is None:
-        raise InvalidParameterError("seating: frictionless plates need seating nodes (from the free state the "
-                                    "spring leans over between them)")
     deflections, seating, side = _check_contact_inputs(
         model, deflections, seating, {"stiffness": stiffness, "tension": tension, "residual": residual},
         {"n_modes": n_modes, "increments": increments})
@@ -418,21 +420,19 @@ def write_pair_contact_deck(path, model, deflections, seating, friction: str = "
     the seating nodes held in all directions at `seating_displacements` (k x 3 [m], ours at the
     first deflection). Sticking plates also seat the spring by themselves (friction keeps it
     from leaning over): `seating` None lets ccx go from the free state to the first deflection
-    with its contact alone, choosing every contact itself. ccx gives a corner node of a quadratic face (almost) no contact area and
-    makes a contact element only within c0 sqrt(area) of the master: the default c0 = 1e-3 leaves
-    a tip corner node without one (it sinks tens of micrometres), hence c0 = 1 and a penalty large
-    for that area."""
+    with its contact alone, choosing every contact itself. ccx gives a corner node of a quadratic
+    face (almost) no contact area and makes a contact element only within c0 sqrt(area) of the
+    master: the default c0 = 1e-3 leaves a tip corner node without one (it sinks tens of
+    micrometres), hence c0 = 1 and a penalty large for that area."""
     if friction not in ("frictionless", "sticking"):
         raise InvalidParameterError(f"friction: must be 'frictionless' or 'sticking', got {friction!r}")
     deflections, seating, side = _check_contact_inputs(
         model, deflections, seating, {"penalty": penalty, "tension": tension, "clearance_ratio": clearance_ratio,
                                       "stick_slope": stick_slope, "residual": residual},
-        {"n_modes": n_modes, "increments": increments, "divisions": divisions})
+        {"n_modes": n_modes, "increments": increments, "divisions": divisions},
+        seating_required=friction == "frictionless")
     held = "BOTTOM_PLATE, 1, 3\nBOTTOM_ROT, 1, 3\nTOP_PLATE, 1, 2\nTOP_ROT, 1, 3\n"
     if seating is None:
-        if friction == "frictionless":
-            raise InvalidParameterError("seating: frictionless plates need seating nodes (from the free state the "
-                                        "spring leans over between them)")
         seat = None
     elif friction == "frictionless":
         held += _frictionless_pin_lines(model)
@@ -490,6 +490,16 @@ def _parse_tables(dat_text: str, header: str) -> list:
     return tables
 
 
+def _at_step_ends(tables: list, steps: list, what: str) -> list:
+    """The rows of (total time, rows) tables at the ends of the load steps `steps` (whole total
+    times), in that order; a SolverError naming `what` when ccx did not print exactly those."""
+    ends = {round(time): rows for time, rows in tables if abs(time - round(time)) < 1e-9}
+    if sorted(ends) != steps:
+        raise SolverError(f"ccx printed no {what} at the end of some load steps (total times {sorted(ends)}, "
+                          f"expected {steps})")
+    return [ends[k] for k in steps]
+
+
 def run_pair_contact_frequencies(model, deflections, seating, friction: str = "frictionless",
                                  seating_displacements=None, n_modes: int = 8, threads: int = 1, workdir=None,
                                  **contact) -> Dict[str, object]:
@@ -503,22 +513,14 @@ def run_pair_contact_frequencies(model, deflections, seating, friction: str = "f
         deck, model, deflections, seating, friction, seating_displacements, n_modes, **contact), threads, workdir)
     static = text.split("E I G E N V A L U E   O U T P U T", 1)[0]
     candidates, plate, _ = seat_gap_candidates(model)
-    force, pressure = {}, {}
-    for time, rows in parse_node_table(static, "forces", "TOP_PLATE"):
-        if abs(time - round(time)) < 1e-9:  # the end of a load step
-            force[round(time)] = -next(iter(rows.values()))[2]  # TOP_PLATE: the reference node
-    for time, rows in parse_contact_stress(static):
-        if abs(time - round(time)) < 1e-9:
-            pressure[round(time)] = np.array([rows[i + 1][0] if i + 1 in rows else 0.0 for i in candidates])
     steps = list(range(first, len(np.atleast_1d(deflections)) + first))
-    if sorted(force) != steps or sorted(pressure) != steps:
-        raise SolverError(f"ccx printed no plate reaction or contact stress at the end of some load steps "
-                          f"(total times {sorted(force)}, {sorted(pressure)})")
-    f = parse_frequencies(text)
-    if len(f) < n_modes:
-        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
-    return {"force": np.array([force[k] for k in steps]), "pressure": np.array([pressure[k] for k in steps]),
-            "candidates": candidates, "plate": plate, "frequencies": f[:n_modes], "seconds": seconds}
+    # TOP_PLATE is the reference node alone.
+    force = [-next(iter(rows.values()))[2]
+             for rows in _at_step_ends(parse_node_table(static, "forces", "TOP_PLATE"), steps, "plate reaction")]
+    pressure = [[rows[i + 1][0] if i + 1 in rows else 0.0 for i in candidates]
+                for rows in _at_step_ends(parse_contact_stress(static), steps, "contact stress")]
+    return {"force": np.array(force), "pressure": np.array(pressure), "candidates": candidates, "plate": plate,
+            "frequencies": _first_frequencies(text, n_modes), "seconds": seconds}
 
 
 def run_gap_contact_frequencies(model, deflections, seating, n_modes: int = 8, stiffness: float = 1e13,
@@ -534,16 +536,9 @@ def run_gap_contact_frequencies(model, deflections, seating, n_modes: int = 8, s
     candidates, plate, _ = seat_gap_candidates(model)
     plate_nodes = len(model.mesh.nodes) + 1 + np.arange(len(candidates))
     # The end of each load step: static step k + 2 ends at total time k + 2 (step 1 seats).
-    ends = {}
-    for time, rows in parse_node_table(static, "forces", "PLATES"):
-        if abs(time - round(time)) < 1e-9:
-            ends[round(time)] = rows
-    if sorted(ends) != list(range(2, len(np.atleast_1d(deflections)) + 2)):
-        raise SolverError(f"ccx printed no plate reactions at the end of some load steps (total times {sorted(ends)})")
+    ends = _at_step_ends(parse_node_table(static, "forces", "PLATES"),
+                         list(range(2, len(np.atleast_1d(deflections)) + 2)), "plate reactions")
     # A plate node's reaction is its gap's force: up on the bottom plate, down on the top one.
-    gap = np.array([[ends[k][i][2] for i in plate_nodes] for k in sorted(ends)]) * np.where(plate == 0, 1.0, -1.0)
-    f = parse_frequencies(text)
-    if len(f) < n_modes:
-        raise SolverError(f"ccx returned {len(f)} frequencies, expected {n_modes}")
+    gap = np.array([[rows[i][2] for i in plate_nodes] for rows in ends]) * np.where(plate == 0, 1.0, -1.0)
     return {"force": gap[:, plate == 1].sum(axis=1), "gap_force": gap, "candidates": candidates,
-            "plate": plate, "frequencies": f[:n_modes], "seconds": seconds}
+            "plate": plate, "frequencies": _first_frequencies(text, n_modes), "seconds": seconds}
