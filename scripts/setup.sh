@@ -33,7 +33,7 @@ digest=$(cat CMakeLists.txt pyproject.toml cmake/* $(git ls-files -co --exclude-
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$digest" ] || ! $PY -c "import coilspring._core" 2>/dev/null; then
   echo "setup: building coilspring (C++ core and Python module)"
   $PY -m pip install -q --disable-pip-version-check "scikit-build-core>=0.10" "pybind11>=2.12" "numpy>=1.24" \
-      "matplotlib>=3.6" "tomli-w>=1.0" "pytest>=7" "scipy>=1.15" "meshio>=5.3" "fatpack>=0.7.8" "rainflow>=3.2" \
+      "matplotlib>=3.6" "tomli-w>=1.0" "pytest>=7" "pytest-xdist>=3.5" "scipy>=1.15" "meshio>=5.3" "fatpack>=0.7.8" "rainflow>=3.2" \
       "FLife>=2.3" "threadpoolctl>=3" "exudyn>=1.13" "hypothesis>=6.50" \
       "dask[distributed]>=2023.1" "pyarrow>=12" "fmpy>=0.3.20"
   # build/python (pyproject.toml) holds the module and, configured here, the C++ tests that

@@ -23,8 +23,15 @@ else
   ctest_rc=$?
   echo "test: the C++ tests did not build; running pytest anyway" >&2
 fi
+# pytest in two worker processes (pytest-xdist), one test file per worker at a time so that a
+# file's module fixtures (the ccx runs) are made once: 5.5 instead of 9 minutes on two cores.
+# PYTEST_WORKERS=0 runs it in this process.
+workers=(-n "${PYTEST_WORKERS:-2}" --dist loadfile)
+if [ "${PYTEST_WORKERS:-2}" = 0 ] || ! .venv/bin/python -c "import xdist" 2>/dev/null; then
+  workers=()
+fi
 pytest_rc=0
-.venv/bin/python -m pytest -q "$@" || pytest_rc=$?
+.venv/bin/python -m pytest -q "${workers[@]}" "$@" || pytest_rc=$?
 if ((ctest_rc || pytest_rc)); then
   echo "test: FAILED (ctest exit $ctest_rc, pytest exit $pytest_rc)" >&2
   exit 1
