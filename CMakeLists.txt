@@ -54,6 +54,9 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(coilspring PUBLIC OpenMP::OpenMP_CXX)
 endif()
 target_compile_options(coilspring PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+# sqrt and friends without errno (the library never reads it): loops over modes with a sqrt
+# vectorise, and the results are the same (sqrt is correctly rounded either way).
+target_compile_options(coilspring PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 # The C ABI (cpp/include/coilspring/coilspring.h): a shared library over the static one that
 # exports only the cs_* functions (docs/fmu.md).

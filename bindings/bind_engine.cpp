@@ -108,6 +108,7 @@ void bind_engine(py::module_& m) {
         .def_readwrite("initial_displacement", &SimulationOptions::initial_displacement)
         .def_readwrite("initial_velocity", &SimulationOptions::initial_velocity)
         .def_readwrite("store_states", &SimulationOptions::store_states)
+        .def_readwrite("store_prescribed", &SimulationOptions::store_prescribed)
         .def_readwrite("block_steps", &SimulationOptions::block_steps)
         .def_readwrite("free_intervals", &SimulationOptions::free_intervals);
 

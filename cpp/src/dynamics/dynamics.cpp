@@ -452,7 +452,7 @@ SimulationOutput simulate(PartitionedSystem system, const std::vector<Drive>& dr
         for (Eigen::Index c = 0; c < nc; ++c)
             if (e.active[c] && contacts[c].a_prescribed.size())
                 fcp += (-contacts[c].stiffness * e.gap(c, ys)) * contacts[c].a_prescribed;
-        out.prescribed.row(k) = xs.transpose();
+        if (out.prescribed.cols()) out.prescribed.row(k) = xs.transpose();
         out.reactions.row(k) = (system.M_fp.transpose() * qdd + system.M_pp * xdd + system.C_fp.transpose() * vs +
                                 system.C_pp * xd + system.K_fp.transpose() * qs + system.K_pp * xs - fcp)
                                    .transpose();

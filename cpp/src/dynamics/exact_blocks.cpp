@@ -106,7 +106,8 @@ Eigen::Index ExactIntegrator::block_interpolants(Eigen::Index k, int S, Eigen::I
     const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
     Block& b = block_;
     const Eigen::Index max_steps = max_intervals * S;
-    b.coeff.resize(kNodes * ns, max_steps), b.ends.resize(3 * nd_, max_steps), b.h.resize(max_steps);
+    reserve_columns(b.coeff, kNodes * ns, max_steps), reserve_columns(b.ends, 3 * nd_, max_steps);
+    reserve_columns(b.h, max_steps);
     Eigen::Index intervals = 0;
     halve_after = false;
     for (; intervals < max_intervals && !halve_after; ++intervals) {
@@ -153,17 +154,23 @@ const StepWeights& ExactIntegrator::grid_weights(int substeps, double h) {
 void ExactIntegrator::propagate_block(const StepWeights& w, Eigen::Index steps) {
     Block& b = block_;
     const Eigen::Index K = cs_->lambda.size(), P = b.coeff.rows();
-    b.forcing.resize(2 * K, steps);
+    reserve_columns(b.forcing, 2 * K, steps);
     const Eigen::Map<const Eigen::MatrixXd> W(reinterpret_cast<const double*>(w.forcing.data()), 2 * K, P);
-    if (P) blas::multiply(b.forcing, W, b.coeff.leftCols(steps));
+    if (P) blas::multiply(b.forcing.leftCols(steps), W, b.coeff.leftCols(steps));
     else b.forcing.setZero();
-    b.z.resize(K, steps);
-    const std::complex<double>* F = reinterpret_cast<const std::complex<double>*>(b.forcing.data());
+    reserve_columns(b.z, K, steps);
+    // On interleaved (re, im) reals: std::complex's product checks for NaNs and does not vectorise.
+    const double* decay = reinterpret_cast<const double*>(w.decay.data());
+    const double* constant = reinterpret_cast<const double*>(w.constant.data());
     for (Eigen::Index s = 0; s < steps; ++s) {
-        const std::complex<double>* prev = s ? b.z.col(s - 1).data() : z_.data();
-        std::complex<double>* next = b.z.col(s).data();
-        const std::complex<double>* fs = F + K * s;
-        for (Eigen::Index j = 0; j < K; ++j) next[j] = w.decay(j) * prev[j] + w.constant(j) + fs[j];
+        const double* prev = reinterpret_cast<const double*>(s ? b.z.col(s - 1).data() : z_.data());
+        double* next = reinterpret_cast<double*>(b.z.col(s).data());
+        const double* fs = b.forcing.col(s).data();
+        for (Eigen::Index j = 0; j < K; ++j) {
+            const double dr = decay[2 * j], di = decay[2 * j + 1], pr = prev[2 * j], pi = prev[2 * j + 1];
+            next[2 * j] = dr * pr - di * pi + constant[2 * j] + fs[2 * j];
+            next[2 * j + 1] = dr * pi + di * pr + constant[2 * j + 1] + fs[2 * j + 1];
+        }
     }
 }
 
@@ -171,8 +178,8 @@ void ExactIntegrator::propagate_block(const StepWeights& w, Eigen::Index steps) 
 void ExactIntegrator::block_gaps(Eigen::Index steps) {
     Block& b = block_;
     const Eigen::Index nw = static_cast<Eigen::Index>(b.watched.size());
-    b.gaps.resize(2 * nw, steps);
-    if (nw) blas::multiply(b.gaps, b.watched_rows, reals(b.z.leftCols(steps)));
+    reserve_columns(b.gaps, 2 * nw, steps);
+    if (nw) blas::multiply(b.gaps.leftCols(steps), b.watched_rows, reals(b.z.leftCols(steps)));
     for (Eigen::Index s = 0; s < steps; ++s) {
         double* g = b.gaps.col(s).data();
         for (Eigen::Index i = 0; i < nw; ++i) {
@@ -231,30 +238,26 @@ void ExactIntegrator::watch_contacts(Eigen::Index steps) {
 void ExactIntegrator::record_block(Eigen::Index k, Eigen::Index intervals, int substeps, SimulationOutput& out) {
     Block& b = block_;
     const Eigen::Index K = cs_->lambda.size();
-    b.samples.resize(2 * K, intervals);
-    for (Eigen::Index i = 0; i < intervals; ++i) {
-        const Eigen::Index s = (i + 1) * substeps - 1;
-        b.samples.col(i) = Eigen::Map<const Eigen::VectorXd>(reinterpret_cast<const double*>(b.z.col(s).data()), 2 * K);
-    }
-    b.reactions = blas::at_b(cs_->Rz_reals, b.samples);
-    Eigen::VectorXd& u = u_;
-    Eigen::VectorXd& x = x_;
-    u.resize(3 * nd_);
+    reserve_columns(b.reactions, m_, intervals);
+    // The states at the interval ends: every substeps-th column of block_.z, as reals.
+    const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> samples(
+        reinterpret_cast<const double*>(b.z.data()) + 2 * K * (substeps - 1), 2 * K, intervals,
+        Eigen::OuterStride<>(2 * K * substeps));
+    blas::multiply_at_b(b.reactions.leftCols(intervals), cs_->Rz_reals, samples);
+    // The drives' motion at the samples (3 drives x intervals), then the prescribed motion and
+    // the reactions' motion terms for all samples in two products.
+    Eigen::MatrixXd& U = b.motion;
+    reserve_columns(U, 3 * nd_, intervals);
     for (Eigen::Index i = 0; i < intervals; ++i) {
         const Eigen::Index sample = k + i + 1, s = (i + 1) * substeps - 1;
         const double t = out.t(sample);
         if (is_breakpoint(t)) {  // the block's end motion is the left limit there; record() takes it at t
             motion_at(t, motion_);
             for (int d = 0; d < nd_; ++d)
-                u(3 * d) = motion_[d].value, u(3 * d + 1) = motion_[d].velocity, u(3 * d + 2) = motion_[d].acceleration;
+                U(3 * d, i) = motion_[d].value, U(3 * d + 1, i) = motion_[d].velocity, U(3 * d + 2, i) = motion_[d].acceleration;
         } else {
-            u = b.ends.col(s);
+            U.col(i) = b.ends.col(s);
         }
-        x.setZero(m_);
-        for (int d = 0; d < nd_; ++d) x += drives_[d].shape * u(3 * d);
-        out.prescribed.row(sample) = x.transpose();
-        b.reactions.col(i) += cs_->R0;
-        b.reactions.col(i).noalias() += cs_->Ru * u;
         out.frequency(sample) = nd_ ? drives_[0].motion->frequency(t) : 0.0;
         if (options_.store_states) {
             const Eigen::VectorXcd z = b.z.col(s);
@@ -262,7 +265,14 @@ void ExactIntegrator::record_block(Eigen::Index k, Eigen::Index intervals, int s
             out.velocities.row(sample) = (cs_->Vv * z).real().transpose();
         }
     }
-    out.reactions.middleRows(k + 1, intervals) = b.reactions.transpose();
+    auto reactions = b.reactions.leftCols(intervals);
+    reactions.colwise() += cs_->R0;
+    reactions.noalias() += cs_->Ru * U.leftCols(intervals);
+    out.reactions.middleRows(k + 1, intervals) = reactions.transpose();
+    if (!out.prescribed.cols()) return;  // not stored
+    auto prescribed = out.prescribed.middleRows(k + 1, intervals);
+    prescribed.setZero();
+    for (int d = 0; d < nd_; ++d) prescribed.noalias() += U.row(3 * d).head(intervals).transpose() * drives_[d].shape.transpose();
 }
 
 }  // namespace coilspring::detail

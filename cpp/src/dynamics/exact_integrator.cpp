@@ -364,7 +364,7 @@ void ExactIntegrator::record(Eigen::Index k, SimulationOutput& out) {
     Eigen::VectorXd& x = x_;
     x.setZero(m_);
     for (int d = 0; d < nd_; ++d) x += drives_[d].shape * motion_[d].value;
-    out.prescribed.row(k) = x.transpose();
+    if (out.prescribed.cols()) out.prescribed.row(k) = x.transpose();
     out.frequency(k) = nd_ ? drives_[0].motion->frequency(t) : 0.0;
     if (options_.store_states) {
         out.states.row(k) = (cs_->Vq * z_).real().transpose();

@@ -17,6 +17,17 @@ namespace coilspring::detail {
 // gap cannot cross zero and come back within a step unseen by the Hermite check.
 constexpr double kResolvedPhase = 1.5707963267948966;  // pi / 2
 
+// The block buffers keep their storage from block to block (at least rows x cols, the columns
+// used are the leading ones): reallocated per block, buffers of this size come fresh from mmap
+// and cost a page fault per 4 kB.
+template <class Matrix>
+void reserve_columns(Matrix& m, Eigen::Index rows, Eigen::Index cols) {
+    if (m.rows() != rows || m.cols() < cols) m.resize(rows, cols);
+}
+inline void reserve_columns(Eigen::VectorXd& v, Eigen::Index size) {
+    if (v.size() < size) v.resize(size);
+}
+
 // One step's interpolant of the signals.
 struct StepForcing {
     double t0 = 0.0, h = 0.0;
@@ -165,7 +176,8 @@ private:
         Eigen::MatrixXd forcing;     // 2 kept x steps: W coeff as interleaved (re, im)
         Eigen::MatrixXcd z;          // kept x steps: state at each step end
         Eigen::MatrixXd gaps;        // 2 contacts x steps: gap and rate at each step end
-        Eigen::MatrixXd samples, reactions;
+        Eigen::MatrixXd reactions;   // reactions x samples
+        Eigen::MatrixXd motion;      // 3 drives x samples: s, s', s'' at the samples (record_block)
         std::vector<int> watched;    // contacts that may change side in the block
         Eigen::MatrixXd watched_rows; // their gap and rate rows
         Eigen::MatrixXd running, running_drive;  // free blocks: bounds from the block start after each interval
@@ -176,7 +188,9 @@ private:
     Eigen::Index free_intervals_ = 1;        // current free block length (adapts like block_intervals_)
     double free_refused_ = std::numeric_limits<double>::quiet_NaN();  // interval start the free test refused
     std::vector<int> value_signal_;          // per drive: its order-0 signal, or -1
-    Eigen::VectorXd dev_, dev_drive_, x_ref_, size_, slack_, z_abs_;  // the bounds' work space
+    Eigen::VectorXd dev_, dev_drive_, x_ref_, slack_, z_abs_;  // the bounds' work space
+    Eigen::VectorXd slack_base_;             // contact_slack()'s terms of the start, valid after bound_intervals()
+    bool slack_base_valid_ = false;
     Eigen::VectorXcd free_z0_, free_z1_;     // free_interval(): a substep's end, the previous one's
     Eigen::MatrixXd free_coeff_, spreads_, forcing0_, variations_, free_running_, free_running_drive_;
     Eigen::VectorXd free_h_;

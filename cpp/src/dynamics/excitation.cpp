@@ -52,6 +52,7 @@ double SineExcitation::phase(double t) const {
 }
 
 MotionSample SineExcitation::at(double t) const {
+    if (amplitude_ == 0.0) return {offset_, 0.0, 0.0};  // a constant (a ride's gravity): no sin, cos
     const double f = frequency(t);
     const double df = law_ == Law::fixed ? 0.0 : (law_ == Law::linear ? rate_ : rate_ * f);
     const double arg = kTwoPi * phase(t);

@@ -36,6 +36,9 @@ void ExactIntegrator::prepare_bounds(ContactState& cs) const {
     for (Eigen::Index j = 0; j < K; ++j) cs.inv_lambda(j) = std::abs(cs.lambda(j)) > 0.0 ? 1.0 / cs.lambda(j) : 0.0;
     cs.lambda4 = cs.lambda.cwiseAbs2().cwiseAbs2();
     cs.lambda_abs = cs.lambda.cwiseAbs();
+    cs.static_modes.clear();
+    for (Eigen::Index j = 0; j < K; ++j)
+        if (!(cs.lambda_abs(j) > 0.0)) cs.static_modes.push_back(j);
     cs.stable = (cs.lambda.real().array() <= 0.0).all();
 }
 
@@ -57,48 +60,52 @@ void ExactIntegrator::bound_intervals(const Eigen::MatrixXd& coeff, const Eigen:
     const ContactState& cs = *cs_;
     const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size()), steps = intervals * S;
     drive_reference(coeff.col(0).data(), x_ref_);
+    slack_base_valid_ = false;  // a new start (z_, x_ref_)
     // Per step: the spread of each signal's interpolant (sum of |c_i|, i >= 1: it bounds
     // |u(t) - u(t_s)| over the step), the modal forcing at the step start G c_0 (one product on
     // G as interleaved reals) and the bound of its variation |G| spread.
-    spreads_.resize(ns, steps);
+    reserve_columns(spreads_, ns, steps);
     for (Eigen::Index s = 0; s < steps; ++s)
         for (Eigen::Index sig = 0; sig < ns; ++sig) {
             double a = 0.0;
             for (int i = 1; i < kNodes; ++i) a += std::abs(coeff(i * ns + sig, s));
             spreads_(sig, s) = a;
         }
-    forcing0_.resize(2 * K, steps), variations_.resize(K, steps);
+    reserve_columns(forcing0_, 2 * K, steps), reserve_columns(variations_, K, steps);
     if (ns) {
         const Eigen::Map<const Eigen::MatrixXd> G(reinterpret_cast<const double*>(cs.G.data()), 2 * K, ns);
-        blas::multiply(forcing0_, G, coeff.topLeftCorner(ns, steps));
-        blas::multiply(variations_, cs.G_abs, spreads_);
+        blas::multiply(forcing0_.leftCols(steps), G, coeff.topLeftCorner(ns, steps));
+        blas::multiply(variations_.leftCols(steps), cs.G_abs, spreads_.leftCols(steps));
     } else {
         forcing0_.setZero(), variations_.setZero();
     }
-    running.resize(K, intervals), running_drive.resize(nd_, intervals);
+    reserve_columns(running, K, intervals), reserve_columns(running_drive, nd_, intervals);
     dev_.setZero(K), dev_drive_.setZero(nd_);
     const double* g0 = reinterpret_cast<const double*>(cs.g0.data());
     const double* il = reinterpret_cast<const double*>(cs.inv_lambda.data());
     const double* ref = reinterpret_cast<const double*>(z_.data());
+    const double* speed = cs.lambda_abs.data();
     for (Eigen::Index s = 0; s < steps; ++s) {
         const double* z0 = reinterpret_cast<const double*>(s ? z.col(s - 1).data() : z_.data());
         const double* f = forcing0_.col(s).data();
         const double* v = variations_.col(s).data();
         const double hs = h(s);
         double* dev = dev_.data();
-        for (Eigen::Index j = 0; j < K; ++j) {
+        // Branch-free over the modes (the loop vectorises): a mode with lambda = 0 has
+        // inv_lambda = 0 and rate 0, so its excursion here is h max|f - f0|; its h |f0| is
+        // added below (z' = f: |z(t) - z0| <= h (|f0| + max|f - f0|)).
+        for (Eigen::Index j = 0; j < K; ++j) {  // |e^{lambda r} - 1| |z0 + f0 / lambda| + h max|f - f0|
             const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
-            const double speed = cs.lambda_abs(j);
-            double excursion;
-            if (speed > 0.0) {  // |e^{lambda r} - 1| |z0 + f0 / lambda| + h max|f - f0|
-                const double wr = z0[2 * j] + fr * il[2 * j] - fi * il[2 * j + 1];
-                const double wi = z0[2 * j + 1] + fr * il[2 * j + 1] + fi * il[2 * j];
-                excursion = std::min(2.0, speed * hs) * std::sqrt(wr * wr + wi * wi) + hs * v[j];
-            } else {  // z' = f: |z(t) - z0| <= h (|f0| + max|f - f0|)
-                excursion = hs * (std::sqrt(fr * fr + fi * fi) + v[j]);
-            }
+            const double wr = z0[2 * j] + fr * il[2 * j] - fi * il[2 * j + 1];
+            const double wi = z0[2 * j + 1] + fr * il[2 * j + 1] + fi * il[2 * j];
+            const double excursion = std::min(2.0, speed[j] * hs) * std::sqrt(wr * wr + wi * wi) + hs * v[j];
             const double dr = z0[2 * j] - ref[2 * j], di = z0[2 * j + 1] - ref[2 * j + 1];
             dev[j] = std::max(dev[j], std::sqrt(dr * dr + di * di) + excursion);
+        }
+        for (const Eigen::Index j : cs.static_modes) {
+            const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
+            const double dr = z0[2 * j] - ref[2 * j], di = z0[2 * j + 1] - ref[2 * j + 1];
+            dev[j] = std::max(dev[j], std::sqrt(dr * dr + di * di) + hs * (std::sqrt(fr * fr + fi * fi) + v[j]));
         }
         for (int d = 0; d < nd_; ++d)
             if (const int sig = value_signal_[d]; sig >= 0)
@@ -110,22 +117,32 @@ void ExactIntegrator::bound_intervals(const Eigen::MatrixXd& coeff, const Eigen:
 
 void ExactIntegrator::contact_slack(const Eigen::VectorXd& dev, const Eigen::VectorXd& dev_drive, Eigen::VectorXd& slack) {
     const ContactState& cs = *cs_;
-    Eigen::VectorXd& size = size_;
-    slack.noalias() = -(cs.gap_abs * dev);
-    z_abs_ = z_.cwiseAbs();
-    size.noalias() = cs.gap_abs * z_abs_;
-    for (int c = 0; c < nc_; ++c) {
-        double side = active_[c] ? -gaps_start_(2 * c) : gaps_start_(2 * c), scale = size(c) + std::abs(contacts_[c].gap0);
-        for (int d = 0; d < nd_; ++d) {
-            const double a = std::abs(ap_shape_(c, d));
-            if (a == 0.0) continue;
-            // No order-0 interpolant of this drive to bound its motion by: the contact is not
-            // provably clear.
-            if (value_signal_[d] < 0) side = -std::numeric_limits<double>::infinity();
-            slack(c) -= a * dev_drive(d), scale += a * std::abs(x_ref_(d));
+    if (!slack_base_valid_) {
+        // Each contact's distance from zero at the start less the round-off margin: the same for
+        // every bound from this start (the bisection of run_free_block asks several).
+        z_abs_ = z_.cwiseAbs();
+        slack_base_.noalias() = cs.gap_abs * z_abs_;
+        for (int c = 0; c < nc_; ++c) {
+            double side = active_[c] ? -gaps_start_(2 * c) : gaps_start_(2 * c);
+            double scale = slack_base_(c) + std::abs(contacts_[c].gap0);
+            for (int d = 0; d < nd_; ++d) {
+                const double a = std::abs(ap_shape_(c, d));
+                if (a == 0.0) continue;
+                // No order-0 interpolant of this drive to bound its motion by: the contact is not
+                // provably clear.
+                if (value_signal_[d] < 0) side = -std::numeric_limits<double>::infinity();
+                scale += a * std::abs(x_ref_(d));
+            }
+            // The margin covers the round-off of the gap's sum of terms of that size.
+            slack_base_(c) = side - 1e-9 * scale;
         }
-        // The margin covers the round-off of the gap's sum of terms of that size.
-        slack(c) += side - 1e-9 * scale;
+        slack_base_valid_ = true;
+    }
+    slack.noalias() = -(cs.gap_abs * dev);
+    for (int c = 0; c < nc_; ++c) {
+        for (int d = 0; d < nd_; ++d)
+            if (const double a = std::abs(ap_shape_(c, d)); a != 0.0) slack(c) -= a * dev_drive(d);
+        slack(c) += slack_base_(c);
     }
 }
 

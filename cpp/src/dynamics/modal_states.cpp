@@ -26,6 +26,8 @@ ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Driv
     const double c_scale = sys_.C_ff.cwiseAbs().maxCoeff();
     symmetric_damping_ = (sys_.C_ff - sys_.C_ff.transpose()).cwiseAbs().maxCoeff() <= 1e-13 * c_scale;
     ap_shape_.setZero(nc_, nd_);
+    contact_rows_.resize(nc_, n_);
+    for (int c = 0; c < nc_; ++c) contact_rows_.row(c) = contacts_[c].a_free.transpose();
     for (int c = 0; c < nc_; ++c)
         for (int d = 0; d < nd_; ++d)
             if (contacts_[c].a_prescribed.size()) ap_shape_(c, d) = contacts_[c].a_prescribed.dot(drives_[d].shape);
@@ -120,13 +122,18 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
         // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
         // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
         // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V.
-        const Eigen::MatrixXcd Mc = sys_.M_ff.cast<cplx>(), Cc = sys_.C_ff.cast<cplx>();
+        // L1 v of every kept mode in three products (real matrices on complex vectors).
+        Eigen::MatrixXcd X(n, K_modes), Y(n, K_modes);
+        for (Eigen::Index k = 0; k < K_modes; ++k) X.col(k) = V.col(kept[k]).head(n), Y.col(k) = V.col(kept[k]).tail(n);
+        Eigen::MatrixXcd top(n, K_modes), bottom(n, K_modes);
+        top.noalias() = sys_.C_ff.cast<cplx>() * X;
+        top.noalias() += sys_.M_ff.cast<cplx>() * Y;
+        bottom.noalias() = sys_.M_ff.cast<cplx>() * X;
         for (Eigen::Index k = 0; k < K_modes; ++k) {
-            const Eigen::VectorXcd x = V.col(kept[k]).head(n), y = V.col(kept[k]).tail(n);
-            const Eigen::VectorXcd top = Cc * x + Mc * y, bottom = Mc * x;
-            const cplx d = x.cwiseProduct(top).sum() + y.cwiseProduct(bottom).sum();  // v^T L1 v, no conjugate
-            cs.Vinv.row(k).head(n) = top.transpose() / d;
-            cs.Vinv.row(k).tail(n) = bottom.transpose() / d;
+            // v^T L1 v, no conjugate
+            const cplx d = X.col(k).cwiseProduct(top.col(k)).sum() + Y.col(k).cwiseProduct(bottom.col(k)).sum();
+            cs.Vinv.row(k).head(n) = top.col(k).transpose() / d;
+            cs.Vinv.row(k).tail(n) = bottom.col(k).transpose() / d;
         }
     } else {
         const Eigen::MatrixXcd Vinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(V).inverse();
@@ -167,15 +174,15 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
     }
     cs.Ru = Ru;
     cs.R0 = R0 + Mpf * mass_.solve(constant_force);
-    Eigen::MatrixXcd gaps(2 * nc_, K_modes);
-    for (int c = 0; c < nc_; ++c) {
-        const Eigen::RowVectorXcd a = contacts_[c].a_free.transpose().cast<cplx>();
-        gaps.row(2 * c) = a * cs.Vq;
-        gaps.row(2 * c + 1) = a * cs.Vv;
-    }
+    Eigen::MatrixXcd gap_q(nc_, K_modes), gap_v(nc_, K_modes);
+    gap_q.noalias() = contact_rows_.cast<cplx>() * cs.Vq;
+    gap_v.noalias() = contact_rows_.cast<cplx>() * cs.Vv;
     cs.gaps.resize(2 * nc_, 2 * K_modes);
     for (Eigen::Index j = 0; j < K_modes; ++j)
-        cs.gaps.col(2 * j) = gaps.col(j).real(), cs.gaps.col(2 * j + 1) = -gaps.col(j).imag();
+        for (int c = 0; c < nc_; ++c) {
+            cs.gaps(2 * c, 2 * j) = gap_q(c, j).real(), cs.gaps(2 * c, 2 * j + 1) = -gap_q(c, j).imag();
+            cs.gaps(2 * c + 1, 2 * j) = gap_v(c, j).real(), cs.gaps(2 * c + 1, 2 * j + 1) = -gap_v(c, j).imag();
+        }
     return cs;
 }
 

@@ -64,6 +64,7 @@ struct ContactState {
     Eigen::VectorXcd inv_lambda;
     Eigen::VectorXd lambda4;                 // |lambda|^4
     Eigen::VectorXd lambda_abs;              // |lambda|
+    std::vector<Eigen::Index> static_modes;  // the modes with lambda = 0
     bool stable = false;                     // every Re lambda <= 0
 };
 
@@ -94,6 +95,7 @@ private:
     Eigen::LLT<Eigen::MatrixXd> mass_;
     bool symmetric_damping_ = false;         // C = C^T: V^-1 from L1-orthogonality (build())
     Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
+    Eigen::MatrixXd contact_rows_;           // contacts x free DOFs: a_free^T (the gaps' free part)
     std::vector<Signal> signals_;
 };
 

@@ -77,14 +77,15 @@ SimulationOutput output_buffers(double duration, const SimulationOptions& option
     // Check the size before allocating (issue 20): t, frequency, prescribed and reactions per
     // sample (and states, velocities when stored), 8 bytes each.
     const double sample_count = std::floor(duration * options.sample_rate * (1.0 + 1e-12)) + 1.0;
-    const double per_sample = 8.0 * (2.0 + 2.0 * double(m) + (options.store_states ? 2.0 * double(n) : 0.0));
+    const double stored_m = options.store_prescribed ? 2.0 * double(m) : double(m);
+    const double per_sample = 8.0 * (2.0 + stored_m + (options.store_states ? 2.0 * double(n) : 0.0));
     require_memory("duration", sample_count * per_sample,
                    "the output time series (" + format_count(sample_count) + " samples = duration x sample_rate)",
                    "lower duration or sample_rate" + std::string(options.store_states ? ", or do not store states" : ""));
     const Eigen::Index samples = static_cast<Eigen::Index>(sample_count);
     SimulationOutput out;
     out.t = Eigen::VectorXd::LinSpaced(samples, 0.0, static_cast<double>(samples - 1) / options.sample_rate);
-    out.prescribed.resize(samples, m);
+    out.prescribed.resize(samples, options.store_prescribed ? m : 0);
     out.reactions.resize(samples, m);
     out.frequency.resize(samples);
     if (options.store_states) out.states.resize(samples, n), out.velocities.resize(samples, n);

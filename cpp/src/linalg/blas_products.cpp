@@ -142,5 +142,8 @@ void subtract_a_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstR
 }
 
 void multiply(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B) { gemm(false, A, B, 1.0, 0.0, C); }
+void multiply_at_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B) {
+    gemm(true, A, B, 1.0, 0.0, C);
+}
 
 }  // namespace coilspring::blas

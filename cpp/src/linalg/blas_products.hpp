@@ -18,6 +18,8 @@ Eigen::MatrixXd a_b(const ConstRef& A, const ConstRef& B);
 void subtract_a_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B);
 // C = A B into C's storage (one dgemm call; the exact integrator's block steps)
 void multiply(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B);
+// C = A^T B into C's storage
+void multiply_at_b(Eigen::Ref<Eigen::MatrixXd> C, const ConstRef& A, const ConstRef& B);
 
 // The solver loops take their threads from one pool only, while this lives: when OpenBLAS runs
 // multi-threaded, Eigen's products (and symmetric_product, which follows Eigen::nbThreads())

@@ -114,6 +114,7 @@ def simulate_ride(bogie: Bogie, profile: TrackProfile, speed: float, duration: f
     options = _options(rtol, None, None, sample_rate, duration, "auto", method, 0, max_step, 50_000_000, False, None, None)
     options.block_steps = bool(block_steps)
     options.free_intervals = bool(free_intervals)
+    options.store_prescribed = False  # the rails' motion is the profile's; only the probes are read
     start = time.perf_counter()
     out = _core.simulate(bogie.system, drives, list(bogie.contacts), options, progress)
     wall = time.perf_counter() - start

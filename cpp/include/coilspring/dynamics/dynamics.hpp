@@ -161,6 +161,9 @@ struct SimulationOptions {
     // x_p'(0), contacts included, so that a preloaded sweep starts without a jolt.
     Eigen::VectorXd initial_displacement, initial_velocity;
     bool store_states = false;     // q and q' at every sample
+    // x_p at every sample (SimulationOutput::prescribed); false: not recorded (0 columns), for
+    // callers that know the drives' motion already (a ride: samples x prescribed DOFs of memory).
+    bool store_prescribed = true;
     // Method::exact: grid steps in one contact state are propagated in blocks by matrix products
     // (the same steps and event checks, results equal to round-off); false: one step at a time.
     bool block_steps = true;
