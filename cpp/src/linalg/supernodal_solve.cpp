@@ -30,27 +30,57 @@ struct Supernodes {
     int count;
 };
 
-// The W values of a row as one vector (GCC/Clang vector extension: for W = 8 one AVX-512
-// register, two AVX2, four SSE2), loaded and stored unaligned.
-template <int W>
-struct RowOf {
-    typedef double type __attribute__((vector_size(W * sizeof(double))));
+// A row of W values as W / V native vectors of V doubles (GCC/Clang vector extension: V = 8
+// for AVX-512, 4 for AVX2, 2 for SSE2, 1 for one value), loaded and stored unaligned. One
+// vector of W = 8 on AVX2 would be lowered by the compiler through the stack.
+template <int V>
+struct Vec {
+    typedef double type __attribute__((vector_size(V * sizeof(double))));
+    typedef double unaligned __attribute__((vector_size(V * sizeof(double)), aligned(alignof(double)), may_alias));
 };
 template <>
-struct RowOf<1> {
+struct Vec<1> {
     using type = double;
+    using unaligned = double;
 };
 
-template <int W>
-inline typename RowOf<W>::type load(const double* p) {
-    typename RowOf<W>::type r;
-    std::memcpy(&r, p, sizeof r);
+#define COILSPRING_INLINE __attribute__((always_inline)) inline
+template <int W, int V>
+struct Row {
+    static constexpr int N = W / V;
+    typename Vec<V>::type v[N];
+    COILSPRING_INLINE Row& operator+=(const Row& o) {
+        for (int k = 0; k < N; ++k) v[k] += o.v[k];
+        return *this;
+    }
+    COILSPRING_INLINE Row& operator-=(const Row& o) {
+        for (int k = 0; k < N; ++k) v[k] -= o.v[k];
+        return *this;
+    }
+    COILSPRING_INLINE Row operator+(const Row& o) const { Row r = *this; return r += o; }
+    COILSPRING_INLINE Row operator-(const Row& o) const { Row r = *this; return r -= o; }
+    COILSPRING_INLINE Row operator*(double a) const {
+        Row r;
+        for (int k = 0; k < N; ++k) r.v[k] = v[k] * a;
+        return r;
+    }
+    COILSPRING_INLINE friend Row operator*(double a, const Row& x) {
+        Row r;
+        for (int k = 0; k < N; ++k) r.v[k] = a * x.v[k];
+        return r;
+    }
+};
+
+template <int W, int V>
+COILSPRING_INLINE Row<W, V> load(const double* p) {
+    Row<W, V> r;
+    for (int k = 0; k < Row<W, V>::N; ++k) r.v[k] = *reinterpret_cast<const typename Vec<V>::unaligned*>(p + k * V);
     return r;
 }
 
-template <int W>
-inline void store(double* p, const typename RowOf<W>::type& r) {
-    std::memcpy(p, &r, sizeof r);
+template <int W, int V>
+COILSPRING_INLINE void store(double* p, const Row<W, V>& r) {
+    for (int k = 0; k < Row<W, V>::N; ++k) *reinterpret_cast<typename Vec<V>::unaligned*>(p + k * V) = r.v[k];
 }
 
 Supernodes supernodes_of(const cholmod_factor& L) {
@@ -59,9 +89,9 @@ Supernodes supernodes_of(const cholmod_factor& L) {
 }
 
 // The kernels are inlined into the per-instruction-set entry points at the end.
-template <int W>
-__attribute__((always_inline)) inline void forward_rows(const cholmod_factor& L, double* Y) {
-    using Row = typename RowOf<W>::type;
+template <int W, int V>
+COILSPRING_INLINE void forward_rows(const cholmod_factor& L, double* Y) {
+    using Row = coilspring::supernodal::Row<W, V>;
     const Supernodes sn = supernodes_of(L);
     for (int s = 0; s < sn.count; ++s) {
         const int k1 = sn.super[s], nc = sn.super[s + 1] - k1, nr = sn.pi[s + 1] - sn.pi[s];
@@ -69,36 +99,36 @@ __attribute__((always_inline)) inline void forward_rows(const cholmod_factor& L,
         const int* rows = sn.s_rows + sn.pi[s];
         double* top = Y + static_cast<std::size_t>(k1) * W;  // the supernode's own rows
         for (int j = 0; j < nc; ++j) {                       // diagonal block: forward substitution
-            const Row yj = load<W>(top + j * W) * (1.0 / Ls[j + j * nr]);
-            store<W>(top + j * W, yj);
-            for (int i = j + 1; i < nc; ++i) store<W>(top + i * W, load<W>(top + i * W) - Ls[i + j * nr] * yj);
+            const Row yj = load<W, V>(top + j * W) * (1.0 / Ls[j + j * nr]);
+            store<W, V>(top + j * W, yj);
+            for (int i = j + 1; i < nc; ++i) store<W, V>(top + i * W, load<W, V>(top + i * W) - Ls[i + j * nr] * yj);
         }
         // Rows below: y_rows -= L(rows, j) y_j, four columns j at a time: four contiguous
         // streams of the factor, each gathered row read and written once per four columns.
         int j = 0;
         for (; j + 4 <= nc; j += 4) {
-            const Row t0 = load<W>(top + j * W), t1 = load<W>(top + (j + 1) * W);
-            const Row t2 = load<W>(top + (j + 2) * W), t3 = load<W>(top + (j + 3) * W);
+            const Row t0 = load<W, V>(top + j * W), t1 = load<W, V>(top + (j + 1) * W);
+            const Row t2 = load<W, V>(top + (j + 2) * W), t3 = load<W, V>(top + (j + 3) * W);
             const double* l = Ls + j * nr;
             for (int i = nc; i < nr; ++i) {
                 double* yi = Y + static_cast<std::size_t>(rows[i]) * W;
-                store<W>(yi, load<W>(yi) - (l[i] * t0 + l[i + nr] * t1) - (l[i + 2 * nr] * t2 + l[i + 3 * nr] * t3));
+                store<W, V>(yi, load<W, V>(yi) - (l[i] * t0 + l[i + nr] * t1) - (l[i + 2 * nr] * t2 + l[i + 3 * nr] * t3));
             }
         }
         for (; j < nc; ++j) {
-            const Row t = load<W>(top + j * W);
+            const Row t = load<W, V>(top + j * W);
             const double* l = Ls + j * nr;
             for (int i = nc; i < nr; ++i) {
                 double* yi = Y + static_cast<std::size_t>(rows[i]) * W;
-                store<W>(yi, load<W>(yi) - l[i] * t);
+                store<W, V>(yi, load<W, V>(yi) - l[i] * t);
             }
         }
     }
 }
 
-template <int W>
-__attribute__((always_inline)) inline void backward_rows(const cholmod_factor& L, double* Y) {
-    using Row = typename RowOf<W>::type;
+template <int W, int V>
+COILSPRING_INLINE void backward_rows(const cholmod_factor& L, double* Y) {
+    using Row = coilspring::supernodal::Row<W, V>;
     const Supernodes sn = supernodes_of(L);
     for (int s = sn.count - 1; s >= 0; --s) {
         const int k1 = sn.super[s], nc = sn.super[s + 1] - k1, nr = sn.pi[s + 1] - sn.pi[s];
@@ -109,31 +139,45 @@ __attribute__((always_inline)) inline void backward_rows(const cholmod_factor& L
         int j = 0;
         for (; j + 4 <= nc; j += 4) {
             const double* l = Ls + j * nr;
-            Row acc[4] = {};
+            Row acc0 = Row{}, acc1 = Row{}, acc2 = Row{}, acc3 = Row{};
             for (int i = nc; i < nr; ++i) {
-                const Row t = load<W>(Y + static_cast<std::size_t>(rows[i]) * W);
-                acc[0] += l[i] * t;
-                acc[1] += l[i + nr] * t;
-                acc[2] += l[i + 2 * nr] * t;
-                acc[3] += l[i + 3 * nr] * t;
+                const Row t = load<W, V>(Y + static_cast<std::size_t>(rows[i]) * W);
+                acc0 += l[i] * t;
+                acc1 += l[i + nr] * t;
+                acc2 += l[i + 2 * nr] * t;
+                acc3 += l[i + 3 * nr] * t;
             }
-            for (int c = 0; c < 4; ++c) store<W>(top + (j + c) * W, load<W>(top + (j + c) * W) - acc[c]);
+            store<W, V>(top + j * W, load<W, V>(top + j * W) - acc0);
+            store<W, V>(top + (j + 1) * W, load<W, V>(top + (j + 1) * W) - acc1);
+            store<W, V>(top + (j + 2) * W, load<W, V>(top + (j + 2) * W) - acc2);
+            store<W, V>(top + (j + 3) * W, load<W, V>(top + (j + 3) * W) - acc3);
         }
         for (; j < nc; ++j) {
             const double* l = Ls + j * nr;
-            Row acc[2] = {};
+            Row acc0 = Row{}, acc1 = Row{};
             int i = nc;
             for (; i + 2 <= nr; i += 2) {
-                acc[0] += l[i] * load<W>(Y + static_cast<std::size_t>(rows[i]) * W);
-                acc[1] += l[i + 1] * load<W>(Y + static_cast<std::size_t>(rows[i + 1]) * W);
+                acc0 += l[i] * load<W, V>(Y + static_cast<std::size_t>(rows[i]) * W);
+                acc1 += l[i + 1] * load<W, V>(Y + static_cast<std::size_t>(rows[i + 1]) * W);
             }
-            if (i < nr) acc[0] += l[i] * load<W>(Y + static_cast<std::size_t>(rows[i]) * W);
-            store<W>(top + j * W, load<W>(top + j * W) - acc[0] - acc[1]);
+            if (i < nr) acc0 += l[i] * load<W, V>(Y + static_cast<std::size_t>(rows[i]) * W);
+            store<W, V>(top + j * W, load<W, V>(top + j * W) - acc0 - acc1);
         }
-        for (int j = nc - 1; j >= 0; --j) {  // diagonal block: back substitution
-            Row yj = load<W>(top + j * W);
-            for (int i = j + 1; i < nc; ++i) yj -= Ls[i + j * nr] * load<W>(top + i * W);
-            store<W>(top + j * W, yj * (1.0 / Ls[j + j * nr]));
+        // Diagonal block: back substitution, each dot product in four partial sums (one chain
+        // of dependent multiply-adds per row would wait on the adder's latency: large
+        // supernodes made this part three times the forward substitution's cost).
+        for (int j = nc - 1; j >= 0; --j) {
+            const double* l = Ls + j * nr;
+            Row a0 = load<W, V>(top + j * W), a1 = Row{}, a2 = Row{}, a3 = Row{};
+            int i = j + 1;
+            for (; i + 4 <= nc; i += 4) {
+                a0 -= l[i] * load<W, V>(top + i * W);
+                a1 -= l[i + 1] * load<W, V>(top + (i + 1) * W);
+                a2 -= l[i + 2] * load<W, V>(top + (i + 2) * W);
+                a3 -= l[i + 3] * load<W, V>(top + (i + 3) * W);
+            }
+            for (; i < nc; ++i) a0 -= l[i] * load<W, V>(top + i * W);
+            store<W, V>(top + j * W, ((a0 + a1) + (a2 + a3)) * (1.0 / l[j]));
         }
     }
 }
@@ -146,17 +190,18 @@ struct KernelSet {
 };
 
 // The variadic part is the function attribute (none for the portable set).
-#define COILSPRING_KERNEL_SET(suffix, ...)                                                               \
-    __VA_ARGS__ void forward_8_##suffix(const cholmod_factor& L, double* Y) { forward_rows<8>(L, Y); }   \
-    __VA_ARGS__ void forward_1_##suffix(const cholmod_factor& L, double* Y) { forward_rows<1>(L, Y); }   \
-    __VA_ARGS__ void backward_8_##suffix(const cholmod_factor& L, double* Y) { backward_rows<8>(L, Y); } \
-    __VA_ARGS__ void backward_1_##suffix(const cholmod_factor& L, double* Y) { backward_rows<1>(L, Y); } \
+// V: the doubles of the set's native vector register.
+#define COILSPRING_KERNEL_SET(suffix, V, ...)                                                                  \
+    __VA_ARGS__ void forward_8_##suffix(const cholmod_factor& L, double* Y) { forward_rows<8, V>(L, Y); }   \
+    __VA_ARGS__ void forward_1_##suffix(const cholmod_factor& L, double* Y) { forward_rows<1, 1>(L, Y); }   \
+    __VA_ARGS__ void backward_8_##suffix(const cholmod_factor& L, double* Y) { backward_rows<8, V>(L, Y); } \
+    __VA_ARGS__ void backward_1_##suffix(const cholmod_factor& L, double* Y) { backward_rows<1, 1>(L, Y); } \
     constexpr KernelSet kernels_##suffix{forward_8_##suffix, forward_1_##suffix, backward_8_##suffix, backward_1_##suffix};
 
-COILSPRING_KERNEL_SET(portable)
+COILSPRING_KERNEL_SET(portable, 2)
 #if COILSPRING_HAVE_VECTOR_VARIANTS
-COILSPRING_KERNEL_SET(avx2, __attribute__((target("avx2"))))
-COILSPRING_KERNEL_SET(avx512, __attribute__((target("avx512f"))))
+COILSPRING_KERNEL_SET(avx2, 4, __attribute__((target("avx2"))))
+COILSPRING_KERNEL_SET(avx512, 8, __attribute__((target("avx512f"))))
 #endif
 
 bool cpu_has(KernelIsa isa) {
