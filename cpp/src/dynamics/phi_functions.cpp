@@ -11,8 +11,11 @@ void phi_functions(std::complex<double> z, int K, std::complex<double>* phi) {
     for (int k = 1; k < 14; ++k) factorial[k] = factorial[k - 1] * k;
     if (std::norm(z) >= 16.0) {  // |z| >= 4
         // Forward recurrence: each step divides the error so far by |z| >= 4, so it does not grow.
+        // One complex division (a library call, __divdc3) instead of K: |1/z| <= 1/4, and the
+        // product's rounding is that of the quotient to a few ulps.
+        const std::complex<double> inverse = 1.0 / z;
         phi[0] = std::exp(z);
-        for (int k = 0; k < K; ++k) phi[k + 1] = (phi[k] - 1.0 / factorial[k]) / z;
+        for (int k = 0; k < K; ++k) phi[k + 1] = (phi[k] - 1.0 / factorial[k]) * inverse;
         return;
     }
     // Taylor series of phi_K (terms z^j / (j + K)!, below 1e-17 relative after <= 45 terms), then
