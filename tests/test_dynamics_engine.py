@@ -99,3 +99,25 @@ def test_engine_errors_and_cancel():
     with pytest.raises(cs.Cancelled):
         simulate_partitioned(system, FixedSine(1e-3, 10, 1.0), top=1, progress=stop_half_way)
     assert calls and calls[-1][1] == "simulate" and 0.5 <= calls[-1][0] < 0.6
+
+
+@pytest.mark.parametrize("method", ["exact", "bdf"])
+@pytest.mark.parametrize("block_steps", [True, False])
+def test_prescribed_motion_not_stored_leaves_the_reactions_as_they_are(method, block_steps):
+    # store_prescribed = False (what a ride sets): no x_p columns, the same reactions bit for bit.
+    from coilspring import _core
+    from coilspring.dynamics import _options
+
+    system = one_mass()
+    drive = _core.Drive(np.array([0.0, 1.0]), FixedSine(1e-3, 40.0, 0.1).to_core())
+    outputs = []
+    for store in (True, False):
+        o = _options(1e-8, None, None, 4000.0, 0.1, "auto", method, 0, 0.0, 50_000_000, False, None, None)
+        o.block_steps = block_steps
+        o.store_prescribed = store
+        outputs.append(_core.simulate(system, [drive], [], o, None))
+    stored, bare = outputs
+    assert np.asarray(stored.prescribed).shape == (len(stored.t), 2)
+    assert np.asarray(bare.prescribed).shape == (len(bare.t), 0)
+    assert np.array_equal(np.asarray(stored.reactions), np.asarray(bare.reactions))
+    assert np.abs(np.asarray(stored.reactions)).max() > 0.0

@@ -17,9 +17,8 @@ namespace coilspring::detail {
 // gap cannot cross zero and come back within a step unseen by the Hermite check.
 constexpr double kResolvedPhase = 1.5707963267948966;  // pi / 2
 
-// The block buffers keep their storage from block to block (at least rows x cols, the columns
-// used are the leading ones): reallocated per block, buffers of this size come fresh from mmap
-// and cost a page fault per 4 kB.
+// The block buffers keep their storage from block to block (at least rows x cols; the columns
+// used are the leading ones) instead of being reallocated for every block length.
 template <class Matrix>
 void reserve_columns(Matrix& m, Eigen::Index rows, Eigen::Index cols) {
     if (m.rows() != rows || m.cols() < cols) m.resize(rows, cols);

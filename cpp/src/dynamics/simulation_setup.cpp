@@ -74,11 +74,11 @@ StartState start_state(const PartitionedSystem& system, const std::vector<Drive>
 }
 
 SimulationOutput output_buffers(double duration, const SimulationOptions& options, Eigen::Index n, Eigen::Index m) {
-    // Check the size before allocating (issue 20): t, frequency, prescribed and reactions per
-    // sample (and states, velocities when stored), 8 bytes each.
+    // Check the size before allocating (issue 20): t, frequency and reactions per sample (and
+    // prescribed, states and velocities when stored), 8 bytes each.
     const double sample_count = std::floor(duration * options.sample_rate * (1.0 + 1e-12)) + 1.0;
-    const double stored_m = options.store_prescribed ? 2.0 * double(m) : double(m);
-    const double per_sample = 8.0 * (2.0 + stored_m + (options.store_states ? 2.0 * double(n) : 0.0));
+    const double m_series = (options.store_prescribed ? 2.0 : 1.0) * double(m);
+    const double per_sample = 8.0 * (2.0 + m_series + (options.store_states ? 2.0 * double(n) : 0.0));
     require_memory("duration", sample_count * per_sample,
                    "the output time series (" + format_count(sample_count) + " samples = duration x sample_rate)",
                    "lower duration or sample_rate" + std::string(options.store_states ? ", or do not store states" : ""));
