@@ -12,6 +12,11 @@ add_executable(coilspring_tests ${COILSPRING_TESTS_EXCLUDE} ${COILSPRING_TEST_SO
 # library's private headers the same way.
 target_include_directories(coilspring_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(coilspring_tests PRIVATE coilspring Catch2::Catch2)
+# Catch2's single header and Eigen parsed once for all test files: the test build takes 1.8
+# instead of 2.4 minutes on two cores (a tenth of CI). test_main.cpp defines CATCH_CONFIG_MAIN
+# before its own include (Catch2's implementation), so it does without.
+target_precompile_headers(coilspring_tests PRIVATE <catch2/catch.hpp> <Eigen/Dense> <Eigen/Sparse> <cmath> <vector>)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
 # One malloc arena (read by glibc at start-up, before any thread): the [memory] tests cap the
 # address space and check limits at its boundary, and a BLAS or OpenMP pool thread that
