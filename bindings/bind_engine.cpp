@@ -110,7 +110,8 @@ void bind_engine(py::module_& m) {
         .def_readwrite("store_states", &SimulationOptions::store_states)
         .def_readwrite("store_prescribed", &SimulationOptions::store_prescribed)
         .def_readwrite("block_steps", &SimulationOptions::block_steps)
-        .def_readwrite("free_intervals", &SimulationOptions::free_intervals);
+        .def_readwrite("free_intervals", &SimulationOptions::free_intervals)
+        .def_readwrite("skip_unexcited_modes", &SimulationOptions::skip_unexcited_modes);
 
     py::class_<ContactEvent>(m, "ContactEvent")
         .def_readonly("time", &ContactEvent::time)

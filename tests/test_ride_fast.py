@@ -80,3 +80,39 @@ def test_free_intervals_block_and_step_by_step_agree_to_rtol(chattering):
     block, step = _rides(chattering, 0.38)
     assert [e[1:] for e in block.events] == [e[1:] for e in step.events]
     _assert_close(block, step, 1.0)
+
+
+def test_unexcited_modes_of_identical_springs_left_out():
+    """Eight identical chain springs, four in parallel per wheelset: the track cannot excite
+    their differences (216 of the 298 states). The run on the 82 states the drives reach gives
+    the run on all of them: both use the same steps and interpolants, so they differ by the
+    modal bases' round-off, up to condition (1e8) x 1e-16 of each output's magnitude (the
+    preload included: round-off is relative to the value): 1e-8 = 1e-3 rtol. Identical springs
+    carry identical forces in the restricted run to round-off of the outputs (the whole basis,
+    with its repeated eigenvalues, mixes them at ~1e-8)."""
+    bog = Bogie(VehicleParameters(), [chain_block(SPEC) for _ in range(8)])
+    prof = ride_profile(TrackSpec("german-low", seed=3), V, 1.0, bog.params.half_wheelbase)
+    reach = simulate_ride(bog, prof, V, 1.0, rtol=RTOL)
+    whole = simulate_ride(bog, prof, V, 1.0, rtol=RTOL, skip_unexcited_modes=False)
+    assert reach.stats["steps"] == whole.stats["steps"]
+    assert "on the 82 of 298 states" in reach.stats["jacobian"], reach.stats["jacobian"]
+    assert "states the drives reach" not in whole.stats["jacobian"], whole.stats["jacobian"]
+    for name, x in reach.values.items():
+        y = whole.values[name]
+        assert np.max(np.abs(x - y)) <= 1e-3 * RTOL * np.max(np.abs(y)), name
+    top = reach.values["spring1:force_top"]
+    for i in (2, 3, 4):
+        assert np.max(np.abs(reach.values[f"spring{i}:force_top"] - top)) <= 1e-9 * np.ptp(top)
+
+
+def test_springs_that_all_differ_keep_every_mode():
+    """Eight springs of different rates: the drives reach every state, nothing is left out, and
+    the run is the run with every mode, bit for bit."""
+    rate = cs.LinearSpring(SPEC).rate
+    bog = Bogie(VehicleParameters(), [chain_block(SPEC, rate=(0.96 + 0.01 * i) * rate) for i in range(8)])
+    prof = ride_profile(TrackSpec("german-low", seed=3), V, 0.2, bog.params.half_wheelbase)
+    run = simulate_ride(bog, prof, V, 0.2, rtol=RTOL)
+    whole = simulate_ride(bog, prof, V, 0.2, rtol=RTOL, skip_unexcited_modes=False)
+    assert run.stats["jacobian"] == whole.stats["jacobian"] == "exact (149 modes)"
+    for name, x in run.values.items():
+        assert np.array_equal(x, whole.values[name]), name

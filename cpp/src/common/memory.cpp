@@ -1,6 +1,9 @@
 #include "coilspring/common/memory.hpp"
 
 #include <sys/resource.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -104,6 +107,17 @@ void require_memory(const std::string& parameter, double bytes, const std::strin
     s << what << " needs about " << (std::isfinite(bytes) ? format_bytes(bytes) : std::string("unbounded memory"))
       << ", more than the " << format_bytes(available) << " available (" << limits.describe() << "); " << hint;
     throw InsufficientMemory(parameter, s.str());
+}
+
+void advise_huge_pages(void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice: failure is harmless
+#else
+    (void)data, (void)bytes;
+#endif
 }
 
 }  // namespace coilspring

@@ -81,6 +81,49 @@ ContactState& ExactIntegrator::state_for(const std::vector<char>& active) {
     return *states_.emplace(active, std::move(cs)).first->second;
 }
 
+void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
+    if (leave_out_rest_ && !reach_tried_) {
+        // A run's start: the modes of the subspace that the forcing and this start reach.
+        reach_tried_ = true;
+        auto cs = std::make_unique<ContactState>(modal_.build(active_, &y));
+        ++stats_.linear_setups;
+        if (cs->states < 2 * n_) {
+            modes_left_out_ = 0;
+            cs_ = cs.get();
+            z_ = cs_->Vinv * y.cast<cplx>();
+            restricted_.emplace(std::make_pair(active_, std::vector<char>()), std::move(cs));
+            return;
+        }
+        states_.emplace(active_, std::move(cs));
+    }
+    ContactState& full = state_for(active_);
+    cs_ = &full;
+    z_ = full.Vinv * y.cast<cplx>();
+    modes_left_out_ = 0;
+    if (!leave_out_rest_) return;
+    // A mode is left out when no signal reaches it (relative forcing below 1e-4 rtol: even at
+    // a resonance with Q = 1 / (2 zeta) = 1000 its response would stay below rtol / 10) and its
+    // amplitude is below the same share of the largest one: round-off of a state at rest.
+    const double tolerance = 1e-4 * options_.rtol;
+    if (full.unforced.empty()) full.unforced = unforced_modes(full, tolerance);
+    const double rest = tolerance * (z_.size() ? z_.cwiseAbs().maxCoeff() : 0.0);
+    std::vector<char> out(z_.size(), 0);
+    std::vector<Eigen::Index> keep;
+    for (Eigen::Index j = 0; j < z_.size(); ++j) {
+        out[j] = full.unforced[j] && std::abs(z_(j)) <= rest;
+        if (!out[j]) keep.push_back(j);
+    }
+    if (keep.empty() || keep.size() == static_cast<std::size_t>(z_.size())) return;
+    auto key = std::make_pair(active_, out);
+    auto it = restricted_.find(key);
+    if (it == restricted_.end()) it = restricted_.emplace(key, std::make_unique<ContactState>(restricted(full, keep))).first;
+    cs_ = it->second.get();
+    Eigen::VectorXcd z(static_cast<Eigen::Index>(keep.size()));
+    for (std::size_t k = 0; k < keep.size(); ++k) z(static_cast<Eigen::Index>(k)) = z_(keep[k]);
+    z_ = std::move(z);
+    modes_left_out_ = static_cast<Eigen::Index>(out.size() - keep.size());
+}
+
 void ExactIntegrator::motion_at(double t, std::vector<MotionSample>& out) {
     if (t == cached_t_) {
         out = cached_motion_;
@@ -252,11 +295,9 @@ bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new
 }
 
 void ExactIntegrator::switch_state(double t_event) {
-    const Eigen::VectorXd q = (cs_->Vq * z_).real(), v = (cs_->Vv * z_).real();
-    cs_ = &state_for(active_);
     Eigen::VectorXd y(2 * n_);
-    y << q, v;
-    z_ = cs_->Vinv * y.cast<cplx>();
+    y << (cs_->Vq * z_).real(), (cs_->Vv * z_).real();
+    enter_state(y);
     motion_at(t_event, motion_);
     gap_values(z_, motion_, gaps_start_);
     ++stats_.restarts;
@@ -421,10 +462,9 @@ void ExactIntegrator::interval(double tk, double tk1, double dt) {
 void ExactIntegrator::begin(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                             const std::vector<char>& active) {
     active_ = active;
-    cs_ = &state_for(active_);
     Eigen::VectorXd y(2 * n_);
     y << q, v;
-    z_ = cs_->Vinv * y.cast<cplx>();
+    enter_state(y);
     motion_changed();
     motion_at(t, motion_);
     if (nc_) gap_values(z_, motion_, gaps_start_);
@@ -481,6 +521,7 @@ Eigen::VectorXd ExactIntegrator::free_velocity() const { return (cs_->Vv * z_).r
 SimulationOutput ExactIntegrator::run() {
     const auto wall_start = std::chrono::steady_clock::now();
     const StartState start = start_state(sys_, drives_, contacts_, options_);
+    leave_out_rest_ = options_.skip_unexcited_modes;
     begin(0.0, start.q, start.v, start.active);
 
     SimulationOutput out = output_buffers(duration_, options_, n_, m_);
@@ -513,7 +554,10 @@ SimulationOutput ExactIntegrator::run() {
     report_progress(options_.progress, 1.0, "simulate");
     out.events = std::move(events_);
     stats_.last_order = kDegree;
-    stats_.jacobian = "exact (" + std::to_string(cs_->lambda.size()) + " modes)";
+    stats_.jacobian = "exact (" + std::to_string(cs_->lambda.size()) + " modes" +
+                      (modes_left_out_ ? ", " + std::to_string(modes_left_out_) + " more at rest and not excited" : "") +
+                      (cs_->states < 2 * n_ ? ", on the " + std::to_string(cs_->states) + " of " + std::to_string(2 * n_) +
+                                                  " states the drives reach" : "") + ")";
     stats_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     out.stats = stats_;
     return out;

@@ -83,6 +83,10 @@ private:
     }
     void interval(double tk, double tk1, double dt);
     ContactState& state_for(const std::vector<char>& active);
+    // Sets cs_ and z_ for the contacts active_ from the free state y = [q; v]. In a run
+    // (leave_out_rest_), the modes that no signal reaches and that start at rest are left out:
+    // cs_ is then the state restricted to the others (docs/chain.md, "Modes at rest").
+    void enter_state(const Eigen::VectorXd& y);
     StepWeights weights(const ContactState& cs, double h) {
         ++stats_.jacobian_evaluations;
         return modal_.weights(cs, h);
@@ -208,6 +212,11 @@ private:
     std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
 
     std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
+    // Restricted states by (contacts, modes left out).
+    std::map<std::pair<std::vector<char>, std::vector<char>>, std::unique_ptr<ContactState>> restricted_;
+    bool leave_out_rest_ = false;            // run() only: the stepping API keeps every mode
+    bool reach_tried_ = false;               // the start's reachable subspace was tried
+    Eigen::Index modes_left_out_ = 0;        // by the last entry
     ContactState* cs_ = nullptr;
     std::vector<char> active_;
     Eigen::VectorXcd z_;

@@ -140,6 +140,7 @@ SampledExcitation::SampledExcitation(Eigen::VectorXd t, Eigen::VectorXd s) : t_(
     uniform_step_ = step;
     for (Eigen::Index i = 1; i < n && uniform_step_ > 0.0; ++i)
         if (std::abs(t_(i) - static_cast<double>(i) * step) > 1e-6 * step) uniform_step_ = 0.0;
+    inverse_step_ = uniform_step_ > 0.0 ? 1.0 / uniform_step_ : 0.0;
     // Natural cubic spline: tridiagonal system for the knot curvatures (Thomas algorithm).
     curvature_ = Eigen::VectorXd::Zero(n);
     Eigen::VectorXd diag(n), upper(n), rhs(n);
@@ -168,19 +169,20 @@ MotionSample SampledExcitation::at(double t) const {
     if (uniform_step_ > 0.0 && t >= 0.0 && t < t_(n - 1)) {
         // The knot interval from the grid, then corrected to the last knot <= t: the same
         // interval as the binary search below, without it (a ride's profile has 1e5-1e6 knots).
-        i = std::min<Eigen::Index>(static_cast<Eigen::Index>(t / uniform_step_), n - 2);
+        i = std::min<Eigen::Index>(static_cast<Eigen::Index>(t * inverse_step_), n - 2);
         while (i > 0 && t_(i) > t) --i;
         while (i + 1 < n && t_(i + 1) <= t) ++i;
     } else {
         i = std::upper_bound(begin, begin + n, t) - begin - 1;
     }
     i = std::clamp<Eigen::Index>(i, 0, n - 2);
-    const double h = t_(i + 1) - t_(i);
-    const double a = (t_(i + 1) - t) / h, b = (t - t_(i)) / h;
+    // One division per call: a ride asks for ~1.5 million samples, and divisions dominate.
+    const double h = t_(i + 1) - t_(i), inv_h = 1.0 / h;
+    const double a = (t_(i + 1) - t) * inv_h, b = (t - t_(i)) * inv_h;
     const double m0 = curvature_(i), m1 = curvature_(i + 1);
     MotionSample m;
-    m.value = a * s_(i) + b * s_(i + 1) + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
-    m.velocity = (s_(i + 1) - s_(i)) / h + (-(3.0 * a * a - 1.0) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
+    m.value = a * s_(i) + b * s_(i + 1) + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h * (1.0 / 6.0));
+    m.velocity = (s_(i + 1) - s_(i)) * inv_h + (-(3.0 * a * a - 1.0) * m0 + (3.0 * b * b - 1.0) * m1) * (h * (1.0 / 6.0));
     m.acceleration = a * m0 + b * m1;
     return m;
 }

@@ -25,6 +25,12 @@
 #include "linalg/blas_products.hpp"
 
 namespace coilspring::detail {
+namespace {
+// The longest free block (doubled from 1 while blocks are accepted): the gaps and slack at each
+// block start are spread over its intervals, and the bisection finds the clear part when the
+// bound, which grows with the block, refuses one.
+constexpr Eigen::Index kMaxFreeIntervals = 256;
+}  // namespace
 void ExactIntegrator::prepare_bounds(ContactState& cs) const {
     if (cs.gap_abs.rows() == nc_ && cs.G_abs.rows() == cs.G.rows()) return;
     const Eigen::Index K = cs.lambda.size();
@@ -230,7 +236,7 @@ Eigen::Index ExactIntegrator::run_free_block(Eigen::Index k, SimulationOutput& o
             return 0;
         }
     } else {
-        free_intervals_ = std::min<Eigen::Index>(64, 2 * free_intervals_);
+        free_intervals_ = std::min<Eigen::Index>(kMaxFreeIntervals, 2 * free_intervals_);
     }
     accept_block(accepted, S, out, k);
     if (halve_after) drive_substeps_ = S / 2;

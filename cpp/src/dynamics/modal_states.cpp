@@ -9,6 +9,7 @@
 #include "coilspring/common/errors.hpp"
 #include "dynamics/dynamics_internal.hpp"
 #include "dynamics/phi_functions.hpp"
+#include "dynamics/reachable_subspace.hpp"
 
 namespace coilspring::detail {
 namespace {
@@ -16,6 +17,12 @@ using cplx = std::complex<double>;
 constexpr double kTwoPi = 6.283185307179586476925;
 constexpr double kMaxCondition = 1e8;   // eigenvector basis condition number accepted
 constexpr double kErrorShare = 0.1;     // interpolation error allowed per step, x rtol x scale
+// The reachable subspace (reachable_subspace.hpp) is tried from this many states on (below, the
+// whole decomposition is cheap) and used when invariant to kInvariance |A|: no more departure
+// from the whole system than the round-off of a whole eigenbasis of the condition accepted
+// (kMaxCondition x 1e-16). Round-off alone leaves ~1e-11 (identical springs, 298 states).
+constexpr Eigen::Index kMinReducedStates = 100;
+constexpr double kInvariance = 1e-9;
 }  // namespace
 
 ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Drive>& drives,
@@ -51,7 +58,7 @@ void ModalSystem::make_signals(double rtol) {
     }
 }
 
-ContactState ModalSystem::build(const std::vector<char>& active) const {
+ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::VectorXd* start) const {
     ContactState cs;
     const Eigen::Index n = n_, N = 2 * n_;
     Eigen::MatrixXd K = sys_.K_ff;
@@ -80,21 +87,52 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
     A.topRightCorner(n, n).setIdentity() *= w;
     A.bottomLeftCorner(n, n) = -MinvK / w;
     A.bottomRightCorner(n, n) = -MinvC;
+    // The forcing of the velocity equations per signal and the constant one: M^-1 f.
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    Eigen::MatrixXd accelerations(n, ns + 1);
+    for (Eigen::Index s = 0; s < ns; ++s) {
+        Eigen::VectorXd f = signals_[s].force;
+        if (signals_[s].order == 0) f += contact_drive.col(signals_[s].drive);
+        accelerations.col(s) = mass_.solve(f);
+    }
+    accelerations.col(ns) = mass_.solve(constant_force);
+
+    // The eigen decomposition A V = V diag(lambda), on the subspace the forcing and the start
+    // reach when that is much smaller than the whole (identical springs in parallel), else on
+    // the whole; Vinv_reduced (r x N, balanced coordinates) in the first case.
+    Eigen::VectorXcd lambda;
+    Eigen::MatrixXcd V, Vinv_reduced;
+    ReachableSubspace reach;
+    bool reduced = false;
+    if (start && N >= kMinReducedStates) {
+        Eigen::MatrixXd S = Eigen::MatrixXd::Zero(N, ns + 2);
+        S.bottomLeftCorner(n, ns + 1) = accelerations;
+        S.col(ns + 1).head(n) = w * start->head(n), S.col(ns + 1).tail(n) = start->tail(n);
+        reduced = reachable_subspace(A, S, N / 2, kInvariance, reach);
+    }
     Eigen::EigenSolver<Eigen::MatrixXd> es;
     es.setMaxIterations(200 * N);
-    es.compute(A, true);
+    es.compute(reduced ? reach.H : A, true);
     if (es.info() != Eigen::Success)
         throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed (" +
                                 std::string(A.allFinite() ? "no convergence" : "non-finite entries") + ")");
-    const Eigen::VectorXcd lambda = es.eigenvalues();
-    Eigen::MatrixXcd V = es.eigenvectors();
+    lambda = es.eigenvalues();
+    if (reduced) {
+        const Eigen::MatrixXcd Vr = es.eigenvectors();
+        V.noalias() = reach.Q.cast<cplx>() * Vr;
+        Vinv_reduced.noalias() = Eigen::PartialPivLU<Eigen::MatrixXcd>(Vr).inverse() * reach.Q.transpose().cast<cplx>();
+    } else {
+        V = es.eigenvectors();
+    }
     V.topRows(n) /= w;  // undo the balancing: eigenvectors of A itself
+    const Eigen::Index R = lambda.size();
+    cs.states = R;
     // Keep one mode of each conjugate pair (weight 2) and every real mode (weight 1).
     const double scale = lambda.cwiseAbs().maxCoeff();
     std::vector<int> kept;
     std::vector<double> weight;
-    std::vector<char> used(N, 0);
-    for (Eigen::Index j = 0; j < N; ++j) {
+    std::vector<char> used(R, 0);
+    for (Eigen::Index j = 0; j < R; ++j) {
         if (used[j]) continue;
         used[j] = 1;
         if (std::abs(lambda(j).imag()) <= 1e-12 * scale) {
@@ -102,7 +140,7 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
             continue;
         }
         Eigen::Index partner = -1;
-        for (Eigen::Index k = j + 1; k < N && partner < 0; ++k)
+        for (Eigen::Index k = j + 1; k < R && partner < 0; ++k)
             if (!used[k] && std::abs(lambda(k) - std::conj(lambda(j))) <= 1e-10 * scale) partner = k;
         if (partner < 0) throw NotDiagonalizable("exact integrator: complex eigenvalue without its conjugate");
         used[partner] = 1;
@@ -118,7 +156,11 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
         cs.Vv.col(k) = weight[k] * V.col(j).tail(n);
     }
     cs.omega_max = cs.lambda.cwiseAbs().maxCoeff();
-    if (symmetric_damping_) {
+    if (reduced) {
+        // z = Vinv_reduced D y with D = diag(w I, I): the balancing on the displacement columns.
+        for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vinv.row(k) = Vinv_reduced.row(kept[k]);
+        cs.Vinv.leftCols(n) *= w;
+    } else if (symmetric_damping_) {
         // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
         // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
         // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V.
@@ -136,7 +178,7 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
             cs.Vinv.row(k).tail(n) = bottom.col(k).transpose() / d;
         }
     } else {
-        const Eigen::MatrixXcd Vinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(V).inverse();
+        const Eigen::MatrixXcd Vinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(V).inverse();  // square: the whole
         for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vinv.row(k) = Vinv.row(kept[k]);
     }
     // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones).
@@ -148,15 +190,9 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
                                 std::to_string(condition) +
                                 "; a free body or a critically damped mode); use method 'bdf'");
     // Forcing enters the velocity equations through M^-1: z' = ... + Vinv [0; M^-1 f].
-    const Eigen::MatrixXcd Vinv_v = cs.Vinv.rightCols(n);
-    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
-    cs.G.resize(K_modes, ns);
-    for (Eigen::Index s = 0; s < ns; ++s) {
-        Eigen::VectorXd f = signals_[s].force;
-        if (signals_[s].order == 0) f += contact_drive.col(signals_[s].drive);
-        cs.G.col(s) = Vinv_v * mass_.solve(f).cast<cplx>();
-    }
-    cs.g0 = Vinv_v * mass_.solve(constant_force).cast<cplx>();
+    const Eigen::MatrixXcd G = cs.Vinv.rightCols(n) * accelerations.cast<cplx>();
+    cs.G = G.leftCols(ns);
+    cs.g0 = G.col(ns);
 
     // Reactions R = M_pf q'' + C_pf v + K_pf q + M_pp x'' + C_pp x' + K_pp x + sum_closed k g a_p,
     // with q'' = M^-1 (f - K_A q - C v).
@@ -184,6 +220,41 @@ ContactState ModalSystem::build(const std::vector<char>& active) const {
             cs.gaps(2 * c + 1, 2 * j) = gap_v(c, j).real(), cs.gaps(2 * c + 1, 2 * j + 1) = -gap_v(c, j).imag();
         }
     return cs;
+}
+
+std::vector<char> unforced_modes(const ContactState& cs, double tolerance) {
+    const Eigen::Index K = cs.lambda.size();
+    std::vector<char> unforced(K, 1);
+    const Eigen::MatrixXd G_abs = cs.G.cwiseAbs();
+    for (Eigen::Index s = 0; s < G_abs.cols(); ++s) {
+        const double limit = tolerance * G_abs.col(s).maxCoeff();
+        for (Eigen::Index j = 0; j < K; ++j)
+            if (G_abs(j, s) > limit) unforced[j] = 0;
+    }
+    const double limit = tolerance * (K ? cs.g0.cwiseAbs().maxCoeff() : 0.0);
+    for (Eigen::Index j = 0; j < K; ++j)
+        if (std::abs(cs.g0(j)) > limit) unforced[j] = 0;
+    return unforced;
+}
+
+ContactState restricted(const ContactState& cs, const std::vector<Eigen::Index>& keep) {
+    const Eigen::Index K = static_cast<Eigen::Index>(keep.size());
+    ContactState r;
+    r.lambda.resize(K), r.Vq.resize(cs.Vq.rows(), K), r.Vv.resize(cs.Vv.rows(), K);
+    r.Vinv.resize(K, cs.Vinv.cols()), r.G.resize(K, cs.G.cols()), r.g0.resize(K);
+    r.Rz.resize(cs.Rz.rows(), K), r.Rz_reals.resize(2 * K, cs.Rz_reals.cols()), r.gaps.resize(cs.gaps.rows(), 2 * K);
+    for (Eigen::Index k = 0; k < K; ++k) {
+        const Eigen::Index j = keep[k];
+        r.lambda(k) = cs.lambda(j), r.g0(k) = cs.g0(j);
+        r.Vq.col(k) = cs.Vq.col(j), r.Vv.col(k) = cs.Vv.col(j), r.Rz.col(k) = cs.Rz.col(j);
+        r.Vinv.row(k) = cs.Vinv.row(j), r.G.row(k) = cs.G.row(j);
+        r.Rz_reals.middleRows(2 * k, 2) = cs.Rz_reals.middleRows(2 * j, 2);
+        r.gaps.middleCols(2 * k, 2) = cs.gaps.middleCols(2 * j, 2);
+    }
+    r.Ru = cs.Ru, r.R0 = cs.R0;
+    r.omega_max = K ? r.lambda.cwiseAbs().maxCoeff() : 0.0;
+    r.states = cs.states;
+    return r;
 }
 
 StepWeights ModalSystem::weights(const ContactState& cs, double h) const {

@@ -66,7 +66,18 @@ struct ContactState {
     Eigen::VectorXd lambda_abs;              // |lambda|
     std::vector<Eigen::Index> static_modes;  // the modes with lambda = 0
     bool stable = false;                     // every Re lambda <= 0
+    std::vector<char> unforced;              // unforced_modes(), filled on first entry in a run
+    Eigen::Index states = 0;                 // dimension of the subspace the modes span (2n: all)
 };
+
+// The modes of cs that no drive signal and no constant force reaches: every |G_j,s| at most
+// `tolerance` times the largest |G_k,s| of its signal, and |g0_j| at most `tolerance` times
+// max |g0|. Started at rest, such a mode stays at rest while the state holds (identical springs
+// in parallel: their differences are not excited). Returns one flag per kept mode.
+std::vector<char> unforced_modes(const ContactState& cs, double tolerance);
+// cs restricted to the kept modes in `keep` (ascending indices): the same system on the
+// invariant subspace of those modes. Its step weights and bound data are made afresh.
+ContactState restricted(const ContactState& cs, const std::vector<Eigen::Index>& keep);
 
 // What every contact state is built from: the system, its drives and contacts, and the drive
 // signals that force the free DOFs (with their interpolation tolerances for rtol).
@@ -75,8 +86,10 @@ public:
     ModalSystem(const PartitionedSystem& system, const std::vector<Drive>& drives,
                 const std::vector<GapContact>& contacts, double rtol);
     // The modal form with the contacts in `active` closed. Throws NotDiagonalizable when the
-    // state matrix has no well-conditioned eigenbasis.
-    ContactState build(const std::vector<char>& active) const;
+    // state matrix has no well-conditioned eigenbasis. With a `start` state [q; v], the modes
+    // may be those of the subspace that the forcing and that start reach (the modes left out
+    // stay at rest; ContactState::states < 2n): such a state is only valid for that start.
+    ContactState build(const std::vector<char>& active, const Eigen::VectorXd* start = nullptr) const;
     // Exact propagation of every kept mode over a step of length h.
     StepWeights weights(const ContactState& cs, double h) const;
     // The same for cubic drives given by their Hermite end data over a step of length h.

@@ -89,6 +89,8 @@ SimulationOutput output_buffers(double duration, const SimulationOptions& option
     out.reactions.resize(samples, m);
     out.frequency.resize(samples);
     if (options.store_states) out.states.resize(samples, n), out.velocities.resize(samples, n);
+    for (Eigen::MatrixXd* series : {&out.prescribed, &out.reactions, &out.states, &out.velocities})
+        advise_huge_pages(series->data(), sizeof(double) * static_cast<std::size_t>(series->size()));
     return out;
 }
 

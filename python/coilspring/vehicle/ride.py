@@ -91,11 +91,14 @@ def ride_profile(spec, speed: float, duration: float, half_wheelbase: float):
 
 def simulate_ride(bogie: Bogie, profile: TrackProfile, speed: float, duration: float, *, sample_rate: float = 2000.0,
                   rtol: float = 1e-5, method: str = "auto", progress=None, model: str = "", max_step: float = 0.0,
-                  block_steps: bool = True, free_intervals: bool = True) -> RideResult:
+                  block_steps: bool = True, free_intervals: bool = True,
+                  skip_unexcited_modes: bool = True) -> RideResult:
     """Time-domain ride on the engine (exact integration between contact events by default).
     `max_step` > 0 caps the engine's step; `block_steps=False` makes the exact integrator step
     one at a time (for checks); `free_intervals=False` makes it resolve the fastest mode in every
-    interval, also where no contact can change side (for checks)."""
+    interval, also where no contact can change side (for checks); `skip_unexcited_modes=False`
+    makes it propagate every mode, also those of identical springs that the track cannot excite
+    (for checks; docs/chain.md, "Modes at rest")."""
     if not (np.isfinite(sample_rate) and sample_rate > 0):
         raise InvalidParameterError(f"--sample-rate: must be > 0 Hz, got {sample_rate}")
     lead, trail = rail_motions(profile, speed, duration, bogie.params.half_wheelbase)
@@ -114,6 +117,7 @@ def simulate_ride(bogie: Bogie, profile: TrackProfile, speed: float, duration: f
     options = _options(rtol, None, None, sample_rate, duration, "auto", method, 0, max_step, 50_000_000, False, None, None)
     options.block_steps = bool(block_steps)
     options.free_intervals = bool(free_intervals)
+    options.skip_unexcited_modes = bool(skip_unexcited_modes)
     options.store_prescribed = False  # the rails' motion is the profile's; only the probes are read
     start = time.perf_counter()
     out = _core.simulate(bogie.system, drives, list(bogie.contacts), options, progress)
@@ -125,7 +129,8 @@ def simulate_ride(bogie: Bogie, profile: TrackProfile, speed: float, duration: f
                       static={p.name: float(static[j]) for j, p in enumerate(bogie.probes)}, speed=float(speed),
                       events=[(e.time, e.element, e.closing) for e in out.events],
                       stats={"steps": out.stats.steps, "restarts": out.stats.restarts,
-                             "contact_states": out.stats.linear_setups, "wall_seconds": out.stats.wall_seconds},
+                             "contact_states": out.stats.linear_setups, "wall_seconds": out.stats.wall_seconds,
+                             "jacobian": out.stats.jacobian},
                       wall_seconds=wall, model=model)
 
 

@@ -3,6 +3,7 @@
 // from the sizes they know (samples, mesh nodes, factor entries) and refuse it with an
 // InsufficientMemory error (an InvalidParameter) that names the option to lower, instead of being killed by the kernel or
 // failing in the middle with std::bad_alloc.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -34,6 +35,11 @@ MemoryLimits memory_limits();
 // "<what> needs about X GiB, more than the Y GiB available (<limits>); <hint>".
 // Also throws for a non-finite or absurd estimate (above 2^62 bytes).
 void require_memory(const std::string& parameter, double bytes, const std::string& what, const std::string& hint);
+
+// Asks the kernel to back [data, data + bytes) with huge pages where it can (Linux, THP in
+// "madvise" or "always" mode; elsewhere nothing): a large buffer written once, such as the
+// output time series, then costs one page fault per 2 MiB instead of per 4 KiB. Advice only.
+void advise_huge_pages(void* data, std::size_t bytes);
 
 // "1.5 GiB", "320 MiB", ...
 std::string format_bytes(double bytes);

@@ -121,6 +121,7 @@ public:
 private:
     Eigen::VectorXd t_, s_, curvature_;  // curvature = s'' at the knots
     double uniform_step_ = 0.0;          // > 0: knots at i * step (to round-off): direct lookup
+    double inverse_step_ = 0.0;          // 1 / uniform_step_ (0 when not uniform)
 };
 
 // One drive: x_p += shape * s(t).
@@ -171,6 +172,10 @@ struct SimulationOptions {
     // bound on every gap's excursion proves it) takes the drive's steps instead of steps that
     // resolve the fastest mode (docs/chain.md, "Free intervals"); false: always resolved.
     bool free_intervals = true;
+    // Method::exact: the modes that neither the drives nor the start excite (identical springs
+    // in parallel: their differences) are left out while they stay at rest (docs/chain.md,
+    // "Modes at rest"); false: every mode is propagated (for checks).
+    bool skip_unexcited_modes = true;
     ProgressCallback progress;     // fraction of simulated time, stage "simulate"
 };
 
