@@ -7,7 +7,8 @@ Jacobian) in the same run, with the ratio.
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_chain.py [--quick]
 
-Targets: >= 500x real time without contact, >= 100x with contact active (one core).
+Targets: >= 500x real time without contact (issue 3), >= 200x with contact active on a machine
+without AVX-512 (issue 15; issue 3 asked 100x), one core.
 """
 import os
 
@@ -184,7 +185,8 @@ def main():
               f"elements, {rc.stats['restarts']} contact-state changes, {rc.stats['linear_setups']} "
               f"{'contact states diagonalised' if 'exact' in rc.stats['jacobian'] else 'Newton matrix factorisations'}")
     factor = duration / contact_results["exact (default, method='auto')"][1][0]
-    print(f"  target >= 100x real time with contact: {factor:.0f}x -> {'met' if factor >= 100 else 'MISSED'}")
+    print(f"  target >= 200x real time with contact (issue 15; 100x, issue 3): {factor:.0f}x -> "
+          f"{'met' if factor >= 200 else 'MISSED' + (' (100x met)' if factor >= 100 else '')}")
 
     if not args.no_scipy:
         print("scipy.integrate.solve_ivp (BDF, analytic Jacobian, same tolerances and start state):")

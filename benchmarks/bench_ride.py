@@ -10,8 +10,9 @@ the integration (the engine's simulate call, its eigen decompositions included).
     OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_ride.py [--duration 60] [--models chain,flexible] [--step-by-step]
 
 Each ride is timed in wall-clock and in CPU time of the process (the figure to read on a shared,
-loaded machine); the ratio to real time uses the wall time as the target asks, the CPU ratio is
-printed beside it. --step-by-step also times the exact integrator stepping one step at a time
+loaded machine); the ratio to real time uses the engine call's wall time as the target asks, the
+CPU ratio is printed beside it, and so is the whole simulate_ride call (the rail splines and the
+outputs' dictionary included). --step-by-step also times the exact integrator stepping one step at a time
 (block_steps=False: the same steps, the path before the block propagation) as a peer.
 """
 import os
@@ -46,17 +47,18 @@ def main():
         bogie = Bogie(cfg.vehicle, spring_blocks(model, spec, cfg))
         setup = time.perf_counter() - t0
         for block in (True, False) if args.step_by_step else (True,):
-            cpu0 = time.process_time()
+            cpu0, wall0 = time.process_time(), time.perf_counter()
             ride = simulate_ride(bogie, profile, speed, args.duration, sample_rate=cfg.ride.sample_rate,
                                  rtol=cfg.ride.rtol, block_steps=block)
-            cpu = time.process_time() - cpu0
+            cpu, whole = time.process_time() - cpu0, time.perf_counter() - wall0
             ratio = args.duration / ride.wall_seconds
             target = TARGETS.get(model) if block else None
             verdict = "" if target is None else (f"target >= {target:g} x: " + ("met" if ratio >= target else "NOT met"))
             label = model if block else f"{model}/step"
             print(f"{label:13s} free DOFs {bogie.free_count:4d}, contacts {len(bogie.contacts):4d}, outputs "
                   f"{len(bogie.probes):4d}; set-up {setup:6.2f} s; {args.duration:g} s ride in {ride.wall_seconds:7.2f} s "
-                  f"wall = {ratio:7.1f} x real time, {cpu:7.2f} s CPU = {args.duration / max(cpu, 1e-9):7.1f} x "
+                  f"wall = {ratio:7.1f} x real time, {cpu:7.2f} s CPU = {args.duration / max(cpu, 1e-9):7.1f} x, "
+                  f"whole simulate_ride call {whole:5.2f} s = {args.duration / whole:6.1f} x "
                   f"({ride.stats['steps']} steps, {ride.stats['contact_states']} contact states, "
                   f"{len(ride.events)} contact events) {verdict}", flush=True)
 

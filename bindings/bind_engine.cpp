@@ -16,6 +16,14 @@ py::tuple evaluate(const Excitation& e, const Eigen::Ref<const Eigen::VectorXd>&
     return py::make_tuple(s, ds, dds);
 }
 
+// A writeable numpy view of an output series (column-major, as Eigen keeps it), kept alive by
+// the output object: a ride reads its columns without copying tens of MB.
+py::array series_view(const Eigen::MatrixXd& series, const py::object& owner) {
+    const auto rows = static_cast<py::ssize_t>(series.rows()), cols = static_cast<py::ssize_t>(series.cols());
+    const auto item = static_cast<py::ssize_t>(sizeof(double));
+    return py::array_t<double>({rows, cols}, {item, item * rows}, series.data(), owner);
+}
+
 Eigen::VectorXd frequencies_at(const Excitation& e, const Eigen::Ref<const Eigen::VectorXd>& t) {
     Eigen::VectorXd f(t.size());
     for (Eigen::Index i = 0; i < t.size(); ++i) f(i) = e.frequency(t(i));
@@ -135,8 +143,8 @@ void bind_engine(py::module_& m) {
 
     py::class_<SimulationOutput>(m, "SimulationOutput")
         .def_readonly("t", &SimulationOutput::t)
-        .def_readonly("prescribed", &SimulationOutput::prescribed)
-        .def_readonly("reactions", &SimulationOutput::reactions)
+        .def_property_readonly("prescribed", [](py::object self) { return series_view(self.cast<SimulationOutput&>().prescribed, self); })
+        .def_property_readonly("reactions", [](py::object self) { return series_view(self.cast<SimulationOutput&>().reactions, self); })
         .def_readonly("states", &SimulationOutput::states)
         .def_readonly("velocities", &SimulationOutput::velocities)
         .def_readonly("frequency", &SimulationOutput::frequency)

@@ -26,11 +26,12 @@
 
 namespace coilspring::detail {
 namespace {
-// The longest free block (doubled from 1 while blocks are accepted): the gaps and slack at each
-// block start are spread over its intervals, and the bisection finds the clear part when the
-// bound, which grows with the block, refuses one.
-constexpr Eigen::Index kMaxFreeIntervals = 256;
+// The longest free block (doubled from 1 while blocks are accepted). Longer ones are refused
+// more often, the bound growing with the block, and a refused block's steps are thrown away:
+// 256 made bench_chain's contact sweep 5-10 % slower and did not help the ride.
+constexpr Eigen::Index kMaxFreeIntervals = 64;
 }  // namespace
+
 void ExactIntegrator::prepare_bounds(ContactState& cs) const {
     if (cs.gap_abs.rows() == nc_ && cs.G_abs.rows() == cs.G.rows()) return;
     const Eigen::Index K = cs.lambda.size();

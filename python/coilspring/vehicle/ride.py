@@ -124,7 +124,8 @@ def simulate_ride(bogie: Bogie, profile: TrackProfile, speed: float, duration: f
     wall = time.perf_counter() - start
     R = np.asarray(out.reactions)[:, bogie.first_probe:]
     static = bogie.static_outputs()
-    values = {p.name: R[:, j].copy() for j, p in enumerate(bogie.probes)}
+    # Columns of the engine's (column-major) reactions: views, not copies (33 x 1 MB for a 60 s ride).
+    values = {p.name: R[:, j] for j, p in enumerate(bogie.probes)}
     return RideResult(t=np.array(out.t), values=values, units={p.name: p.unit for p in bogie.probes},
                       static={p.name: float(static[j]) for j, p in enumerate(bogie.probes)}, speed=float(speed),
                       events=[(e.time, e.element, e.closing) for e in out.events],
