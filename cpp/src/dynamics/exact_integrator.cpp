@@ -138,7 +138,7 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
     const Interpolation& I = interpolation();
     const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
     StepForcing& f = step_;
-    f.t0 = t0, f.h = h, f.error_ratio = 0.0;
+    f.t0 = t0, f.h = h, f.error_ratio = 0.0, ++f.serial;
     f.coeff.resize(kNodes * ns);
     Eigen::Matrix<double, kNodes, Eigen::Dynamic>& values = node_values_;
     values.resize(kNodes, ns);
@@ -169,14 +169,27 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
 
 // z at t0 + s inside the step of f (0 < s <= h), from z0 at t0: the exact propagation over s of
 // the same interpolant, whose coefficients in (r / s)^i are c_i (s / h)^i.
-Eigen::VectorXcd ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const {
-    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
-    Eigen::VectorXd coeff = f.coeff;
-    double power = 1.0;
-    for (int i = 0; i < kNodes; ++i, power *= s / f.h) coeff.segment(i * ns, ns) *= power;
-    Eigen::VectorXcd z;
-    apply(modal_.weights(*cs_, s), z0, coeff, z);
-    return z;
+void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s, Eigen::VectorXcd& z) {
+    const ContactState& cs = *cs_;
+    const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
+    if (f.serial != step_modal_serial_ || cs_ != step_modal_cs_) {
+        const Eigen::Map<const Eigen::MatrixXd> C(f.coeff.data(), ns, kNodes);  // (sig, i)
+        step_modal_.noalias() = cs.G * C.cast<cplx>();
+        step_modal_serial_ = f.serial, step_modal_cs_ = cs_;
+    }
+    z.resize(K);
+    const double x = s / f.h;
+    cplx phi[kNodes + 1];
+    for (Eigen::Index j = 0; j < K; ++j) {
+        phi_functions(cs.lambda(j) * s, kNodes, phi);
+        cplx acc = phi[0] * z0(j) + s * phi[1] * cs.g0(j);
+        double scale = s;  // s i! x^i
+        for (int i = 0; i < kNodes; ++i) {
+            if (i > 0) scale *= i * x;
+            acc += scale * phi[i + 1] * step_modal_(j, i);
+        }
+        z(j) = acc;
+    }
 }
 
 // z1 = e^{lambda h} z0 + forcing . coeff + constant, by hand: forcing is complex, coeff real.
@@ -211,7 +224,8 @@ double ExactIntegrator::gap_of(int c, const Eigen::VectorXcd& z, const std::vect
 }
 
 double ExactIntegrator::gap_at(int c, const StepForcing& f, double s, double& rate) {
-    const Eigen::VectorXcd z = propagate(z_, f, s);
+    Eigen::VectorXcd& z = z_probe_;
+    propagate(z_, f, s, z);
     motion_at(f.t0 + s, motion_);
     ++stats_.root_evaluations;
     return gap_of(c, z, motion_, rate);
@@ -337,7 +351,8 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
             if (it == cs_->grid_steps.end()) it = cs_->grid_steps.emplace(substeps, weights(*cs_, h)).first;
             apply(it->second, z_, f.coeff, z1);
         } else {
-            apply(weights(*cs_, h), z_, f.coeff, z1);
+            ++stats_.jacobian_evaluations;  // a fresh step length: the propagator is made for it
+            propagate(z_, f, h, z1);
         }
         if (nc_ == 0) {
             z_.swap(z1), t = t1;
@@ -367,7 +382,7 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
         located[first.contact] = 1;
         for (bool earlier = true; earlier;) {
             earlier = false;
-            z_event_ = propagate(z_, f, s_event);
+            propagate(z_, f, s_event, z_event_);
             motion_at(t + s_event, motion_);
             gap_values(z_event_, motion_, gaps_event_);
             for (const Crossing& x : candidates_) {

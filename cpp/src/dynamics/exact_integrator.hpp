@@ -32,6 +32,7 @@ struct StepForcing {
     double t0 = 0.0, h = 0.0;
     Eigen::VectorXd coeff;                   // kNodes x signals monomial coefficients, (i, sig) -> i*ns + sig
     double error_ratio = 0.0;                // worst |interpolant - signal| / tolerance at the check point
+    long serial = 0;                         // which interpolant: forcing() counts them
 };
 
 class ExactIntegrator {
@@ -95,7 +96,10 @@ private:
     const StepForcing& forcing(double t0, double t1);
     static void apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
                       Eigen::VectorXcd& z1);
-    Eigen::VectorXcd propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s) const;
+    // z at time s into the step of f from its start state z0, mode by mode (event location, the
+    // steps after an event): e^{lambda s} z0 + s phi_1 g0 + sum_i s i! phi_{i+1}(lambda s) (s/h)^i (G c_i),
+    // with the modal interpolant G c_i made once per step and contact state (step_modal_).
+    void propagate(const Eigen::VectorXcd& z0, const StepForcing& f, double s, Eigen::VectorXcd& z);
     void gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, Eigen::VectorXd& g) const;
     double gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion, double& rate) const;
     // Contact c's gap (and rate) at time s into the step of f, on the exact solution from z_.
@@ -225,8 +229,11 @@ private:
 
     std::vector<MotionSample> motion_, cached_motion_, check_motion_;
     StepForcing step_;                                    // the current step's interpolant
+    Eigen::MatrixXcd step_modal_;                         // kept x kNodes: G c_i of step_modal_serial_ in step_modal_cs_
+    long step_modal_serial_ = -1;
+    const ContactState* step_modal_cs_ = nullptr;
     Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
-    Eigen::VectorXcd z_end_, z_event_;
+    Eigen::VectorXcd z_end_, z_event_, z_probe_;   // z_probe_: gap_at()'s state
     Eigen::VectorXd gaps_event_;
     struct Crossing {
         double estimate;   // Hermite estimate of the time in the step
