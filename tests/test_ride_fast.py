@@ -88,8 +88,8 @@ def test_unexcited_modes_of_identical_springs_left_out():
     the run on all of them: both use the same steps and interpolants, so they differ by the
     modal bases' round-off, up to condition (1e8) x 1e-16 of each output's magnitude (the
     preload included: round-off is relative to the value): 1e-8 = 1e-3 rtol. Identical springs
-    carry identical forces in the restricted run to round-off of the outputs (the whole basis,
-    with its repeated eigenvalues, mixes them at ~1e-8)."""
+    carry identical forces in the restricted run to 1e-9 of their range (measured 1e-12: its
+    basis has no repeated eigenvalues to mix them; in the whole run they differ by ~1e-8)."""
     bog = Bogie(VehicleParameters(), [chain_block(SPEC) for _ in range(8)])
     prof = ride_profile(TrackSpec("german-low", seed=3), V, 1.0, bog.params.half_wheelbase)
     reach = simulate_ride(bog, prof, V, 1.0, rtol=RTOL)

@@ -91,7 +91,7 @@ void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
             modes_left_out_ = 0;
             cs_ = cs.get();
             z_ = cs_->Vinv * y.cast<cplx>();
-            restricted_.emplace(std::make_pair(active_, std::vector<char>()), std::move(cs));
+            reached_ = std::move(cs);
             return;
         }
         states_.emplace(active_, std::move(cs));
@@ -105,12 +105,12 @@ void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
     // a resonance with Q = 1 / (2 zeta) = 1000 its response would stay below rtol / 10) and its
     // amplitude is below the same share of the largest one: round-off of a state at rest.
     const double tolerance = 1e-4 * options_.rtol;
-    if (full.unforced.empty()) full.unforced = unforced_modes(full, tolerance);
+    const std::vector<char> unforced = unforced_modes(full, tolerance);
     const double rest = tolerance * (z_.size() ? z_.cwiseAbs().maxCoeff() : 0.0);
     std::vector<char> out(z_.size(), 0);
     std::vector<Eigen::Index> keep;
     for (Eigen::Index j = 0; j < z_.size(); ++j) {
-        out[j] = full.unforced[j] && std::abs(z_(j)) <= rest;
+        out[j] = unforced[j] && std::abs(z_(j)) <= rest;
         if (!out[j]) keep.push_back(j);
     }
     if (keep.empty() || keep.size() == static_cast<std::size_t>(z_.size())) return;

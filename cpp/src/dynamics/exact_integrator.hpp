@@ -216,7 +216,8 @@ private:
     std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
 
     std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
-    // Restricted states by (contacts, modes left out).
+    // Restricted states: the start's on the subspace it reaches; the others by (contacts, modes left out).
+    std::unique_ptr<ContactState> reached_;
     std::map<std::pair<std::vector<char>, std::vector<char>>, std::unique_ptr<ContactState>> restricted_;
     bool leave_out_rest_ = false;            // run() only: the stepping API keeps every mode
     bool reach_tried_ = false;               // the start's reachable subspace was tried

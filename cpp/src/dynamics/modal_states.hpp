@@ -66,7 +66,6 @@ struct ContactState {
     Eigen::VectorXd lambda_abs;              // |lambda|
     std::vector<Eigen::Index> static_modes;  // the modes with lambda = 0
     bool stable = false;                     // every Re lambda <= 0
-    std::vector<char> unforced;              // unforced_modes(), filled on first entry in a run
     Eigen::Index states = 0;                 // dimension of the subspace the modes span (2n: all)
 };
 
