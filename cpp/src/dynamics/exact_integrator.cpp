@@ -142,27 +142,35 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
     f.coeff.resize(kNodes * ns);
     Eigen::Matrix<double, kNodes, Eigen::Dynamic>& values = node_values_;
     values.resize(kNodes, ns);
-    for (int l = 0; l < kNodes; ++l) {
-        // At a drive breakpoint the step ends with the signal's left limit (the next step
-        // starts with its right limit: the cache is then keyed to a different time).
-        const double t = l == kDegree ? (is_breakpoint(t1) ? std::nextafter(t1, t0) : t1) : t0 + I.node[l] * h;
-        motion_at(t, motion_);
-        for (Eigen::Index s = 0; s < ns; ++s) values(l, s) = signal_value(signals_[s], motion_[signals_[s].drive]);
-        if (l == kDegree) cached_t_ = t, cached_motion_ = motion_;
+    // The nodes, then the check point; at a drive breakpoint the step ends with the signal's
+    // left limit (the next step starts with its right limit: the cache is then keyed to a
+    // different time). The start is usually the previous step's end, cached.
+    double times[kNodes + 1];
+    for (int l = 0; l < kNodes; ++l)
+        times[l] = l == kDegree ? (is_breakpoint(t1) ? std::nextafter(t1, t0) : t1) : t0 + I.node[l] * h;
+    times[kNodes] = t0 + I.check * h;
+    const int first = times[0] == cached_t_ ? 1 : 0;
+    node_motion_.resize(static_cast<std::size_t>(nd_) * (kNodes + 1));
+    for (int d = 0; d < nd_; ++d) {
+        MotionSample* m = node_motion_.data() + d * (kNodes + 1);
+        if (first) m[0] = cached_motion_[d];
+        drives_[d].motion->at_times(times + first, kNodes + 1 - first, m + first);
     }
+    stats_.rhs_evaluations += kNodes + 1 - first;
+    for (int l = 0; l < kNodes; ++l)
+        for (Eigen::Index s = 0; s < ns; ++s)
+            values(l, s) = signal_value(signals_[s], node_motion_[signals_[s].drive * (kNodes + 1) + l]);
+    for (int d = 0; d < nd_; ++d) motion_[d] = cached_motion_[d] = node_motion_[d * (kNodes + 1) + kDegree];
+    cached_t_ = times[kDegree];
     Eigen::Matrix<double, kNodes, Eigen::Dynamic>& c = monomials_;
     c.noalias() = I.to_monomial * values;
     for (int i = 0; i < kNodes; ++i)
         for (Eigen::Index s = 0; s < ns; ++s) f.coeff(i * ns + s) = c(i, s);
-    if (ns) {
-        for (int d = 0; d < nd_; ++d) check_motion_[d] = drives_[d].motion->at(t0 + I.check * h);
-        stats_.rhs_evaluations++;
-        for (Eigen::Index s = 0; s < ns; ++s) {
-            double p = 0.0;
-            for (int i = 0; i < kNodes; ++i) p += c(i, s) * I.check_power[i];
-            const double exact = signal_value(signals_[s], check_motion_[signals_[s].drive]);
-            f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signals_[s].tolerance, 1e-300));
-        }
+    for (Eigen::Index s = 0; s < ns; ++s) {
+        double p = 0.0;
+        for (int i = 0; i < kNodes; ++i) p += c(i, s) * I.check_power[i];
+        const double exact = signal_value(signals_[s], node_motion_[signals_[s].drive * (kNodes + 1) + kNodes]);
+        f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signals_[s].tolerance, 1e-300));
     }
     return f;
 }
@@ -179,15 +187,46 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
     }
     z.resize(K);
     const double x = s / f.h;
+    double scale[kNodes];  // s i! x^i
+    scale[0] = s;
+    for (int i = 1; i < kNodes; ++i) scale[i] = scale[i - 1] * i * x;
+    phi_re_.resize((kNodes + 1) * K), phi_im_.resize((kNodes + 1) * K);
+    if (phi_functions_small(cs.lambda.data(), K, s, kNodes, phi_re_.data(), phi_im_.data())) {
+        // Resolved steps (|lambda s| <= pi / 2 with contacts): every mode's phi functions at once,
+        // then the sum term by term over the modes (loops that vectorise), on split re / im.
+        acc_re_.resize(K), acc_im_.resize(K);
+        double* ar = acc_re_.data();
+        double* ai = acc_im_.data();
+        const double* p0r = phi_re_.data();
+        const double* p0i = phi_im_.data();
+        const double* p1r = p0r + K;
+        const double* p1i = p0i + K;
+        const cplx* z0p = z0.data();
+        const cplx* g0p = cs.g0.data();
+        for (Eigen::Index j = 0; j < K; ++j) {
+            const double zr = z0p[j].real(), zi = z0p[j].imag(), gr = s * g0p[j].real(), gi = s * g0p[j].imag();
+            ar[j] = p0r[j] * zr - p0i[j] * zi + p1r[j] * gr - p1i[j] * gi;
+            ai[j] = p0r[j] * zi + p0i[j] * zr + p1r[j] * gi + p1i[j] * gr;
+        }
+        for (int i = 0; i < kNodes; ++i) {
+            const double* pr = p0r + (i + 1) * K;
+            const double* pi = p0i + (i + 1) * K;
+            const cplx* m = step_modal_.col(i).data();
+            const double c = scale[i];
+            for (Eigen::Index j = 0; j < K; ++j) {
+                const double mr = c * m[j].real(), mi = c * m[j].imag();
+                ar[j] += pr[j] * mr - pi[j] * mi;
+                ai[j] += pr[j] * mi + pi[j] * mr;
+            }
+        }
+        for (Eigen::Index j = 0; j < K; ++j) z(j) = cplx(ar[j], ai[j]);
+        return;
+    }
     cplx phi[kNodes + 1];
     for (Eigen::Index j = 0; j < K; ++j) {
         phi_functions(cs.lambda(j) * s, kNodes, phi);
         cplx acc = phi[0] * z0(j) + s * phi[1] * cs.g0(j);
-        double scale = s;  // s i! x^i
-        for (int i = 0; i < kNodes; ++i) {
-            if (i > 0) scale *= i * x;
-            acc += scale * phi[i + 1] * step_modal_(j, i);
-        }
+        for (int i = 0; i < kNodes; ++i) acc += scale[i] * phi[i + 1] * step_modal_(j, i);
         z(j) = acc;
     }
 }

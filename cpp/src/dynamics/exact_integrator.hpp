@@ -43,7 +43,7 @@ public:
           n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
           nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
           signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()) {
-        motion_.resize(nd_), cached_motion_.resize(nd_), check_motion_.resize(nd_);
+        motion_.resize(nd_), cached_motion_.resize(nd_);
         value_signal_.assign(nd_, -1);
         for (std::size_t s = 0; s < signals_.size(); ++s)
             if (signals_[s].order == 0) value_signal_[signals_[s].drive] = static_cast<int>(s);
@@ -228,8 +228,10 @@ private:
     Eigen::VectorXd gaps_start_, gaps_end_;  // gap and rate of every contact at the step ends
     std::vector<ContactEvent> events_;
 
-    std::vector<MotionSample> motion_, cached_motion_, check_motion_;
+    std::vector<MotionSample> motion_, cached_motion_;
+    std::vector<MotionSample> node_motion_;  // forcing(): drive d at node l (l = kNodes: the check point), d * (kNodes + 1) + l
     StepForcing step_;                                    // the current step's interpolant
+    Eigen::VectorXd phi_re_, phi_im_, acc_re_, acc_im_;  // propagate()'s phi functions and sums
     Eigen::MatrixXcd step_modal_;                         // kept x kNodes: G c_i of step_modal_serial_ in step_modal_cs_
     long step_modal_serial_ = -1;
     const ContactState* step_modal_cs_ = nullptr;

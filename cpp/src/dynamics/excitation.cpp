@@ -75,6 +75,56 @@ MotionSample SineExcitation::at(double t) const {
     return m;
 }
 
+namespace {
+// sin and cos of |x| <= 1 by their Taylor series, with as many terms as |x| needs: the first
+// term left out is below 1e-18 (x^20 / 20! for |x| <= 1, x^16 / 16! for |x| <= 1/2, ...).
+void small_sin_cos(double x, double& sn, double& cs) {
+    // Horner in x^2 with the factors 1 / ((2k)(2k+1)) and 1 / ((2k-1)(2k)), k = 9 .. 1.
+    static constexpr double kSin[9] = {1.0 / 342, 1.0 / 272, 1.0 / 210, 1.0 / 156, 1.0 / 110,
+                                       1.0 / 72, 1.0 / 42, 1.0 / 20, 1.0 / 6};
+    static constexpr double kCos[9] = {1.0 / 306, 1.0 / 240, 1.0 / 182, 1.0 / 132, 1.0 / 90,
+                                       1.0 / 56, 1.0 / 30, 1.0 / 12, 1.0 / 2};
+    const double a = std::abs(x), x2 = x * x;
+    const int first = a <= 0.125 ? 4 : a <= 0.25 ? 3 : a <= 0.5 ? 2 : 0;  // 5, 6, 7 or 9 terms
+    double s = 1.0, c = 1.0;
+    for (int k = first; k < 9; ++k) s = 1.0 - x2 * s * kSin[k], c = 1.0 - x2 * c * kCos[k];
+    sn = x * s, cs = c;
+}
+}  // namespace
+
+void SineExcitation::at_times(const double* t, int count, MotionSample* out) const {
+    if (count <= 0) return;
+    if (amplitude_ == 0.0) {
+        Excitation::at_times(t, count, out);
+        return;
+    }
+    const double t0 = t[0], f0 = frequency(t0);
+    const double arg0 = kTwoPi * phase(t0);
+    const double sn0 = std::sin(arg0), cs0 = std::cos(arg0);
+    for (int i = 0; i < count; ++i) {
+        const double dt = t[i] - t0;
+        // The phase from t0, exactly as a difference of phi(t): f0 dt + rate dt^2 / 2 (linear),
+        // f0 expm1(rate dt) / rate (log).
+        double dphase = f0 * dt;
+        if (law_ == Law::linear) dphase += 0.5 * rate_ * dt * dt;
+        else if (law_ == Law::log && rate_ != 0.0) dphase = f0 * std::expm1(rate_ * dt) / rate_;
+        const double delta = kTwoPi * dphase;
+        if (!(std::abs(delta) <= 1.0) || (fade_in_ > 0.0 && t[i] < fade_in_)) {
+            out[i] = at(t[i]);
+            continue;
+        }
+        double sd, cd;
+        small_sin_cos(delta, sd, cd);
+        const double sn = sn0 * cd + cs0 * sd, cs = cs0 * cd - sn0 * sd;
+        const double f = frequency(t[i]);
+        const double df = law_ == Law::fixed ? 0.0 : (law_ == Law::linear ? rate_ : rate_ * f);
+        const double w_omega = kTwoPi * f;
+        out[i].value = offset_ + amplitude_ * sn;
+        out[i].velocity = amplitude_ * w_omega * cs;
+        out[i].acceleration = amplitude_ * (kTwoPi * df * cs - w_omega * w_omega * sn);
+    }
+}
+
 double SineExcitation::max_frequency() const { return std::max(f_start_, f_end_); }
 double SineExcitation::max_abs_value() const { return std::abs(offset_) + std::abs(amplitude_); }
 std::vector<double> SineExcitation::breakpoints() const {

@@ -1,5 +1,6 @@
 #include "dynamics/phi_functions.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -31,6 +32,73 @@ void phi_functions(std::complex<double> z, int K, std::complex<double>* phi) {
     }
     phi[K] = sum;
     for (int k = K; k > 1; --k) phi[k - 1] = z * phi[k] + 1.0 / factorial[k - 1];
+}
+
+namespace {
+// 1 / n! for n = 0 .. 40.
+struct InverseFactorials {
+    double value[41];
+    InverseFactorials() {
+        value[0] = 1.0;
+        for (int n = 1; n <= 40; ++n) value[n] = value[n - 1] / n;
+    }
+};
+const InverseFactorials& inverse_factorials() {
+    static const InverseFactorials f;
+    return f;
+}
+}  // namespace
+
+bool phi_functions_small(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im) {
+    if (K < 0 || K > 12) throw std::invalid_argument("phi_functions_small: K must be in 0..12");
+    double largest = 0.0;
+    for (long j = 0; j < count; ++j) {
+        const double xr = lambda[j].real() * s, xi = lambda[j].imag() * s;
+        if (!(xr >= -0.5)) return false;
+        largest = std::max(largest, xr * xr + xi * xi);
+    }
+    if (!(largest <= 4.0)) return false;
+    // Terms of phi_K = sum_n z^n / (n + K)! up to n = N: the first left out, |z|^(N+1) K! / (N+1+K)!,
+    // is below 1e-17 of phi_K (about 1 / K!) for every |z| <= r.
+    const double r = std::sqrt(largest);
+    const double* inv = inverse_factorials().value;
+    int N = 0;
+    for (double term = 1.0; N < 40 - K; ++N) {
+        term *= r / (N + 1 + K);
+        if (term <= 1e-17) break;
+    }
+    constexpr long kChunk = 32;
+    double zr[kChunk], zi[kChunk], pr[kChunk], pi[kChunk];
+    for (long j0 = 0; j0 < count; j0 += kChunk) {
+        const long m = std::min(kChunk, count - j0);
+        for (long j = 0; j < m; ++j) zr[j] = lambda[j0 + j].real() * s, zi[j] = lambda[j0 + j].imag() * s;
+        // Horner: p = ((c_N z + c_{N-1}) z + ...) z + c_0, c_n = 1 / (n + K)!.
+        for (long j = 0; j < m; ++j) pr[j] = inv[N + K], pi[j] = 0.0;
+        for (int n = N - 1; n >= 0; --n) {
+            const double c = inv[n + K];
+            for (long j = 0; j < m; ++j) {
+                const double a = pr[j] * zr[j] - pi[j] * zi[j] + c;
+                pi[j] = pr[j] * zi[j] + pi[j] * zr[j];
+                pr[j] = a;
+            }
+        }
+        double* kr = re + static_cast<long>(K) * count + j0;
+        double* ki = im + static_cast<long>(K) * count + j0;
+        for (long j = 0; j < m; ++j) kr[j] = pr[j], ki[j] = pi[j];
+        // phi_{k-1} = z phi_k + 1 / (k-1)!, from k = K down to 1.
+        for (int k = K; k >= 1; --k) {
+            const double* hr = re + static_cast<long>(k) * count + j0;
+            const double* hi = im + static_cast<long>(k) * count + j0;
+            double* lr = re + static_cast<long>(k - 1) * count + j0;
+            double* li = im + static_cast<long>(k - 1) * count + j0;
+            const double c = inv[k - 1];
+            for (long j = 0; j < m; ++j) {
+                lr[j] = zr[j] * hr[j] - zi[j] * hi[j] + c;
+                li[j] = zr[j] * hi[j] + zi[j] * hr[j];
+            }
+        }
+    }
+    return true;
 }
 
 }  // namespace coilspring::detail

@@ -11,4 +11,11 @@ namespace coilspring::detail {
 // the recurrence phi_{k+1} = (phi_k - 1/k!) / z where it is stable). K <= 12.
 void phi_functions(std::complex<double> z, int K, std::complex<double>* phi);
 
+// phi_0 .. phi_K of z_j = lambda_j s for all `count` modes at once, into re[k * count + j] and
+// im[k * count + j] (K <= 12): a Horner sum of phi_K's series and the downward recurrence, no
+// library calls and loops over the modes that vectorise, as accurate as phi_functions() (a few
+// ulps). Only for small arguments: returns false, writing nothing useful, when some |z_j| > 2 or
+// Re z_j < -1/2 (phi_0 = z phi_1 + 1 would then cancel), where phi_functions() is the way.
+bool phi_functions_small(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im);
+
 }  // namespace coilspring::detail

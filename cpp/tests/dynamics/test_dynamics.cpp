@@ -66,6 +66,35 @@ TEST_CASE("excitation derivatives agree with finite differences", "[dynamics]") 
     CHECK(sp.at(0.5012).value == Approx(std::sin(2 * kPi * 3.0 * 0.5012)).margin(1e-6));
 }
 
+TEST_CASE("a sine's motion at a step's nodes equals its motion at each time", "[dynamics]") {
+    // at_times() from one sine and cosine by angle addition against at(): both round the phase
+    // 2 pi phi(t) (up to 2 pi 2000 cycles here, 1.3e4 rad) to an ulp, 2.8e-12 rad, so they agree
+    // to 1e-11 of amplitude x (2 pi f)^order; the fade-in and phase steps above 1 rad go to at().
+    const double f_max = 200.0;
+    const SineExcitation cases[] = {
+        SineExcitation(SineExcitation::Law::linear, 1e-3, 1.0, f_max, 20.0, -0.05),
+        SineExcitation(SineExcitation::Law::log, 1e-3, 1.0, f_max, 20.0),
+        SineExcitation(SineExcitation::Law::fixed, 1e-3, f_max, f_max, 20.0),
+        SineExcitation(SineExcitation::Law::linear, 1e-3, 1.0, f_max, 20.0, 0.0, 0.5),
+    };
+    const double w = 2 * kPi * f_max;
+    for (const SineExcitation& e : cases)
+        for (const double t0 : {0.0, 0.3, 7.31, 13.5, 19.9})
+            for (const double h : {1e-5, 2.5e-4, 5e-4, 2e-3}) {
+                double t[7];
+                for (int i = 0; i < 7; ++i) t[i] = t0 + h * (1.0 - std::cos(kPi * i / 6)) / 2;
+                MotionSample out[7];
+                e.at_times(t, 7, out);
+                for (int i = 0; i < 7; ++i) {
+                    const MotionSample m = e.at(t[i]);
+                    INFO("t0 = " << t0 << ", h = " << h << ", node " << i);
+                    CHECK(std::abs(out[i].value - m.value) <= 1e-11 * 1e-3);
+                    CHECK(std::abs(out[i].velocity - m.velocity) <= 1e-11 * 1e-3 * w);
+                    CHECK(std::abs(out[i].acceleration - m.acceleration) <= 1e-11 * 1e-3 * w * w);
+                }
+            }
+}
+
 TEST_CASE("excitations reject bad parameters by name", "[dynamics]") {
     using L = SineExcitation::Law;
     CHECK_THROWS_WITH(SineExcitation(L::linear, 1e-3, -1.0, 10.0, 1.0), Contains("f_start"));

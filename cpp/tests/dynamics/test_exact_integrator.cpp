@@ -88,6 +88,31 @@ TEST_CASE("phi functions match their closed forms and integral definition", "[ex
     }
 }
 
+TEST_CASE("phi functions of small arguments, all modes at once, equal the one-by-one ones", "[exact]") {
+    // Modes of a lightly damped system and a step that resolves the fastest (|lambda s| <= 2),
+    // with a real mode, a zero and one at the edge of the range; then arguments outside it.
+    const std::vector<cplx> lambda = {cplx(-0.01, 1.0), cplx(-0.3, 0.2), cplx(0.0, 0.0), cplx(-0.5, 0.0),
+                                      cplx(-0.02, -1.9), cplx(1e-3, 1e-6), cplx(-0.4, 1.95)};
+    const long count = static_cast<long>(lambda.size());
+    for (const double s : {1.0, 0.37, 1e-4, 0.0}) {
+        std::vector<double> re(7 * count), im(7 * count);
+        REQUIRE(detail::phi_functions_small(lambda.data(), count, s, 6, re.data(), im.data()));
+        for (long j = 0; j < count; ++j) {
+            cplx phi[7];
+            detail::phi_functions(lambda[j] * s, 6, phi);
+            for (int k = 0; k <= 6; ++k) {
+                INFO("lambda = " << lambda[j] << ", s = " << s << ", k = " << k);
+                // Both are accurate to a few ulps of phi_k (|phi_k| >= 0.3 / k! here): 1e-14 of it.
+                CHECK(std::abs(cplx(re[k * count + j], im[k * count + j]) - phi[k]) <= 1e-14 * std::abs(phi[k]));
+            }
+        }
+    }
+    std::vector<double> re(7 * 2), im(7 * 2);
+    const std::vector<cplx> large = {cplx(-0.01, 1.0), cplx(0.0, 2.5)}, damped = {cplx(-0.01, 1.0), cplx(-0.6, 0.0)};
+    CHECK_FALSE(detail::phi_functions_small(large.data(), 2, 1.0, 6, re.data(), im.data()));
+    CHECK_FALSE(detail::phi_functions_small(damped.data(), 2, 1.0, 6, re.data(), im.data()));
+}
+
 TEST_CASE("exact integrator: driven one-mass system follows the exact solution", "[exact]") {
     const double m = 1.5, k1 = 2e5, k2 = 1e5, A = 1e-3, fr = 40.0;
     const PartitionedSystem s = one_mass(m, k1, k2);

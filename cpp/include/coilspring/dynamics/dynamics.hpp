@@ -57,6 +57,11 @@ class Excitation {
 public:
     virtual ~Excitation() = default;
     virtual MotionSample at(double t) const = 0;
+    // The motion at `count` times close together (a step's interpolation nodes) into out[0..count).
+    // The default calls at() for each; a sine (sweep) evaluates one sine and cosine for all.
+    virtual void at_times(const double* t, int count, MotionSample* out) const {
+        for (int i = 0; i < count; ++i) out[i] = at(t[i]);
+    }
     virtual double duration() const = 0;
     // Instantaneous excitation frequency [Hz] (0 where it has none, e.g. sampled motion).
     virtual double frequency(double t) const { return 0.0; }
@@ -77,6 +82,10 @@ public:
     SineExcitation(Law law, double amplitude, double f_start, double f_end, double duration,
                    double offset = 0.0, double fade_in = 0.0);
     MotionSample at(double t) const override;
+    // From the sine and cosine at t[0], the others by angle addition: their phase differences
+    // from t[0] are small, and their sine and cosine short series (libm's large-argument
+    // reduction, the cost of at(), is done once).
+    void at_times(const double* t, int count, MotionSample* out) const override;
     double duration() const override { return duration_; }
     double frequency(double t) const override;
     double max_frequency() const override;
