@@ -15,6 +15,7 @@
 // round-off (tests/test_ride_fast.py); free intervals (free_intervals.cpp) are tried first.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "coilspring/common/errors.hpp"
@@ -35,10 +36,11 @@ Eigen::Map<const Eigen::MatrixXd> reals(const Z& z) {
 Eigen::Index ExactIntegrator::run_block(Eigen::Index k, double dt, SimulationOutput& out) {
     const Eigen::Index samples = out.t.size();
     if (dt != grid_interval_ || k + 2 > samples) return 0;  // interval() sets up the grid weights first
-    if (free_applies(dt)) {
+    if (!free_backoff_.waiting(out.t(k), dt) && free_applies(dt)) {
         // Free intervals first (free_intervals.cpp); where they are refused, resolved steps.
         if (const Eigen::Index done = run_free_block(k, out)) return done;
     }
+    if (block_backoff_.waiting(out.t(k), dt)) return 0;
     const int S = std::max(substeps_, resolving(dt));
     const Eigen::Index max_intervals = std::min<Eigen::Index>(block_intervals_, samples - 1 - k);
     bool halve_after = false;
@@ -82,9 +84,13 @@ Eigen::Index ExactIntegrator::run_block(Eigen::Index k, double dt, SimulationOut
             intervals = cut / S;
             halve_after = false;
             block_intervals_ = std::max<Eigen::Index>(1, block_intervals_ / 4);
+            if (intervals == 0) block_backoff_.refused(out.t(k), dt);
+            else block_backoff_.accepted();
+            if (const int done = static_cast<int>(cut % S)) return cut_block(k, intervals, done, S, dt, out);
             if (intervals == 0) return 0;
         } else {
             block_intervals_ = std::min(kMaxBlockIntervals, 2 * block_intervals_);
+            block_backoff_.accepted();
         }
     } else {
         block_intervals_ = std::min(kMaxBlockIntervals, 2 * block_intervals_);
@@ -93,6 +99,29 @@ Eigen::Index ExactIntegrator::run_block(Eigen::Index k, double dt, SimulationOut
     substeps_ = halve_after ? S / 2 : S;
     relax_drive_substeps(S, last_worst_);
     return intervals;
+}
+
+// A block cut inside interval `intervals` (counted from sample k), after `done` of its S steps:
+// the whole intervals before it are accepted, then its steps before the cut, and interval()'s
+// step-by-step path finishes it from there (the same steps as interval() alone would take: the
+// cut step is the first where a contact may change side). Returns the intervals done.
+Eigen::Index ExactIntegrator::cut_block(Eigen::Index k, Eigen::Index intervals, int done, int S, double dt,
+                                        SimulationOutput& out) {
+    Block& b = block_;
+    if (intervals) accept_block(intervals, S, out, k);
+    const Eigen::Index first = intervals * S, last = first + done - 1;  // the steps kept of the cut interval
+    if ((stats_.steps += done) > options_.max_steps)
+        throw SolverError("exact integrator: too much work: more than max_steps = " + std::to_string(options_.max_steps) +
+                          " steps, at t = " + std::to_string(out.t(k + intervals)) + " s");
+    stats_.last_step = b.h(last);
+    z_ = b.z.col(last);
+    for (int d = 0; d < nd_; ++d) motion_[d] = {b.ends(3 * d, last), b.ends(3 * d + 1, last), b.ends(3 * d + 2, last)};
+    gap_values(z_, motion_, gaps_start_);
+    substeps_ = S;
+    free_refused_ = std::numeric_limits<double>::quiet_NaN();  // a refusal of this interval is spent
+    finish_interval(out.t(k + intervals), out.t(k + intervals + 1), dt, done, b.ratio.segment(first, done).maxCoeff());
+    record(k + intervals + 1, out);
+    return intervals + 1;
 }
 
 // 1. The steps' interpolants, interval by interval, as interval() (or free_interval(), when not
@@ -107,7 +136,7 @@ Eigen::Index ExactIntegrator::block_interpolants(Eigen::Index k, int S, Eigen::I
     Block& b = block_;
     const Eigen::Index max_steps = max_intervals * S;
     reserve_columns(b.coeff, kNodes * ns, max_steps), reserve_columns(b.ends, 3 * nd_, max_steps);
-    reserve_columns(b.h, max_steps);
+    reserve_columns(b.h, max_steps), reserve_columns(b.ratio, max_steps);
     Eigen::Index intervals = 0;
     halve_after = false;
     for (; intervals < max_intervals && !halve_after; ++intervals) {
@@ -131,6 +160,7 @@ Eigen::Index ExactIntegrator::block_interpolants(Eigen::Index k, int S, Eigen::I
             const Eigen::Index s = intervals * S + i;
             b.coeff.col(s) = f.coeff;
             b.h(s) = f.h;
+            b.ratio(s) = f.error_ratio;
             for (int d = 0; d < nd_; ++d) {
                 b.ends(3 * d, s) = cached_motion_[d].value;
                 b.ends(3 * d + 1, s) = cached_motion_[d].velocity;

@@ -486,9 +486,12 @@ void ExactIntegrator::interval(double tk, double tk1, double dt) {
     }
     if (free_interval(tk, tk1, dt)) return;  // no contact can change side: the drive's steps suffice
     substeps_ = std::max(substeps_, resolving(dt));
+    finish_interval(tk, tk1, dt, 0, 0.0);
+}
+
+void ExactIntegrator::finish_interval(double tk, double tk1, double dt, int first, double worst) {
     int& substeps = substeps_;
-    double worst = 0.0;
-    for (int i = 0; i < substeps;) {
+    for (int i = first; i < substeps;) {
         double t0, t1;
         substep_ends(tk, tk1, i, substeps, t0, t1);
         while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= t0) ++next_break_;

@@ -2,6 +2,7 @@
 // The exact integrator of piecewise-linear systems (exact_integrator.cpp): simulate() runs it
 // over the output grid; HermiteStepper (step_integrator.hpp) drives it one caller's step at a time.
 #include <Eigen/Core>
+#include <algorithm>
 #include <complex>
 #include <limits>
 #include <map>
@@ -83,6 +84,9 @@ private:
         t1 = i + 1 == S ? tk1 : tk + (tk1 - tk) * (i + 1) / S;
     }
     void interval(double tk, double tk1, double dt);
+    // The rest of interval [tk, tk1] in substeps_ grid steps from substep `first` on, the state at
+    // its start (`worst`: the largest error ratio of the interpolants before it).
+    void finish_interval(double tk, double tk1, double dt, int first, double worst);
     ContactState& state_for(const std::vector<char>& active);
     // Sets cs_ and z_ for the contacts active_ from the free state y = [q; v]. In a run
     // (leave_out_rest_), the modes that no signal reaches and that start at rest are left out:
@@ -143,6 +147,7 @@ private:
     // Returns the intervals done and recorded (0: none).
     Eigen::Index run_block(Eigen::Index k, double dt, SimulationOutput& out);
     void record_block(Eigen::Index k, Eigen::Index intervals, int substeps, SimulationOutput& out);
+    Eigen::Index cut_block(Eigen::Index k, Eigen::Index intervals, int done, int S, double dt, SimulationOutput& out);
     void watch_contacts(Eigen::Index steps);
     // Free intervals (free_intervals.cpp): an output interval in the steps the drive alone needs
     // (drive_substeps_), not resolving the contact state's fastest mode, when a bound on every
@@ -180,6 +185,7 @@ private:
         Eigen::MatrixXd coeff;       // signal coefficients x steps
         Eigen::MatrixXd ends;        // 3 drives x steps: s, s', s'' at each step end
         Eigen::VectorXd h;           // steps: length
+        Eigen::VectorXd ratio;       // steps: the interpolant's error ratio
         Eigen::MatrixXd forcing;     // 2 kept x steps: W coeff as interleaved (re, im)
         Eigen::MatrixXcd z;          // kept x steps: state at each step end
         Eigen::MatrixXd gaps;        // 2 contacts x steps: gap and rate at each step end
@@ -194,6 +200,22 @@ private:
     int drive_substeps_ = 1;                 // free intervals: substeps the drive's interpolant needs
     Eigen::Index free_intervals_ = 1;        // current free block length (adapts like block_intervals_)
     double free_refused_ = std::numeric_limits<double>::quiet_NaN();  // interval start the free test refused
+    // Tries of free intervals and of resolved blocks back off after a refusal: among chattering
+    // contacts nearly every try is refused (a free interval not clear, a block cut by an event),
+    // and its steps past the refusal are thrown away. No try for the intervals starting before
+    // retry_t; the wait (in intervals) doubles with each refusal in a row, up to kMaxWait.
+    struct Backoff {
+        static constexpr int kMaxWait = 16;
+        double retry_t = -std::numeric_limits<double>::infinity();
+        int wait = 0;
+        bool waiting(double tk, double dt) const { return tk < retry_t - 0.5 * dt; }
+        void refused(double tk, double dt) {
+            wait = std::min(kMaxWait, std::max(1, 2 * wait));
+            retry_t = tk + wait * dt;
+        }
+        void accepted() { wait = 0; }
+    };
+    Backoff free_backoff_, block_backoff_;
     std::vector<int> value_signal_;          // per drive: its order-0 signal, or -1
     Eigen::VectorXd dev_, dev_drive_, x_ref_, slack_, z_abs_;  // the bounds' work space
     Eigen::VectorXd slack_base_;             // contact_slack()'s terms of the start, valid after bound_intervals()

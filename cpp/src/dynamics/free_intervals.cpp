@@ -172,7 +172,7 @@ bool ExactIntegrator::free_interval(double tk, double tk1, double dt) {
         free_refused_ = std::numeric_limits<double>::quiet_NaN();
         return false;
     }
-    if (!free_applies(dt)) return false;
+    if (free_backoff_.waiting(tk, dt) || !free_applies(dt)) return false;
     const int S = drive_substeps_;
     while (next_break_ < breakpoints_.size() && breakpoints_[next_break_] <= tk) ++next_break_;
     if (next_break_ < breakpoints_.size() && breakpoints_[next_break_] < tk1) return false;
@@ -194,7 +194,11 @@ bool ExactIntegrator::free_interval(double tk, double tk1, double dt) {
         free_z1_.swap(free_z0_);
     }
     bound_intervals(free_coeff_, free_h_, free_z_, 1, S, free_running_, free_running_drive_);
-    if (!contacts_stay(free_running_.col(0), free_running_drive_.col(0))) return false;
+    if (!contacts_stay(free_running_.col(0), free_running_drive_.col(0))) {
+        free_backoff_.refused(tk, dt);
+        return false;
+    }
+    free_backoff_.accepted();
     if ((stats_.steps += S) > options_.max_steps)
         throw SolverError("exact integrator: too much work: more than max_steps = " + std::to_string(options_.max_steps) +
                           " steps, at t = " + std::to_string(tk) + " s");
@@ -234,11 +238,13 @@ Eigen::Index ExactIntegrator::run_free_block(Eigen::Index k, SimulationOutput& o
         free_intervals_ = std::max<Eigen::Index>(1, free_intervals_ / 4);
         if (accepted == 0) {
             free_refused_ = out.t(k);  // free_interval() would test interval k the same way
+            free_backoff_.refused(out.t(k), out.t(k + 1) - out.t(k));
             return 0;
         }
     } else {
         free_intervals_ = std::min<Eigen::Index>(kMaxFreeIntervals, 2 * free_intervals_);
     }
+    free_backoff_.accepted();
     accept_block(accepted, S, out, k);
     if (halve_after) drive_substeps_ = S / 2;
     return accepted;
