@@ -26,43 +26,38 @@ const CubicWeights& ExactIntegrator::cubic_for(ContactState& cs, double h, int s
 bool ExactIntegrator::step_clear(double h) {
     ContactState& cs = *cs_;
     const Eigen::Index K = z_.size(), ns = static_cast<Eigen::Index>(signals_.size());
+    for (int c = 0; c < nc_; ++c)
+        if (across(c, gaps_end_(2 * c))) return false;
     prepare_bounds(cs);
     if (!cs.stable) return false;  // the bound below needs |e^{lambda t}| <= 1
-    // Derivatives at the step's start of each drive's cubic, d^q p_d / dt^q (q = 0..3).
-    double D[4][64];
-    std::vector<double> heap;
-    double* Dq[4];
-    if (nd_ > 64) heap.resize(4 * nd_);
-    for (int q = 0; q < 4; ++q) Dq[q] = nd_ > 64 ? heap.data() + q * nd_ : D[q];
-    char moving[64];
-    std::vector<char> moving_heap;
-    char* mv = moving;
-    if (nd_ > 64) moving_heap.resize(nd_), mv = moving_heap.data();
-    for (int d = 0; d < nd_; ++d) {
-        Dq[0][d] = cubic_(0, d), Dq[1][d] = cubic_(1, d) / h, Dq[2][d] = 2.0 * cubic_(2, d) / (h * h);
-        Dq[3][d] = 6.0 * cubic_(3, d) / (h * h * h);
-        mv[d] = Dq[0][d] != 0.0 || Dq[1][d] != 0.0 || Dq[2][d] != 0.0 || Dq[3][d] != 0.0;  // at rest at 0: no forcing
-    }
     // Per mode z' = lambda z + f(t) with f a cubic in t: z = z_p + e^{lambda t} (z(0) - z_p(0)),
     // z_p = -(f / lambda + f' / lambda^2 + f'' / lambda^3 + f''' / lambda^4) a cubic, so
     // |z''''(t)| <= |lambda|^4 |z(0) - z_p(0)|: the free vibration that the step starts with.
+    // The forcing's derivatives at the start, column q of F = d^q f / dt^q (interleaved reals,
+    // 2K x 4), are column sums over the signals: signal s of order o adds G.col(s) times its
+    // drive's derivative q + o. Drives at rest at zero add nothing.
+    Eigen::MatrixXd& F = clear_forcing_;
+    F.setZero(2 * K, 4);
+    F.col(0) = as_reals(cs.g0);
+    const Eigen::Map<const Eigen::MatrixXd> G(reinterpret_cast<const double*>(cs.G.data()), 2 * K, ns);
+    for (Eigen::Index sig = 0; sig < ns; ++sig) {
+        const int d = signals_[sig].drive, o = signals_[sig].order;
+        const double dq[4] = {cubic_(0, d), cubic_(1, d) / h, 2.0 * cubic_(2, d) / (h * h),
+                              6.0 * cubic_(3, d) / (h * h * h)};
+        if (dq[0] == 0.0 && dq[1] == 0.0 && dq[2] == 0.0 && dq[3] == 0.0) continue;
+        for (int q = 0; q + o < 4; ++q) F.col(q) += G.col(sig) * dq[q + o];
+    }
     Eigen::VectorXd& B = u_;   // free here: the per-mode bound of |z''''|
     B.resize(K);
+    const auto* f = reinterpret_cast<const std::complex<double>*>(F.data());
     for (Eigen::Index j = 0; j < K; ++j) {
-        std::complex<double> f[4] = {cs.g0(j), 0.0, 0.0, 0.0};
-        for (Eigen::Index s = 0; s < ns; ++s) {
-            const int d = signals_[s].drive, o = signals_[s].order;
-            if (!mv[d]) continue;
-            const std::complex<double> g = cs.G(j, s);
-            for (int k = 0; k + o < 4; ++k) f[k] += g * Dq[k + o][d];
-        }
         const std::complex<double> il = cs.inv_lambda(j);
-        const std::complex<double> zp = -il * (f[0] + il * (f[1] + il * (f[2] + il * f[3])));
+        const std::complex<double> zp = -il * (f[j] + il * (f[K + j] + il * (f[2 * K + j] + il * f[3 * K + j])));
         B(j) = cs.lambda4(j) * std::sqrt(std::norm(z_(j) - zp));
     }
-    const double factor = h * h * h * h / 384.0;
+    // Each gap's interpolation error bound, h^4 / 384 max|g''''|.
+    clear_error_.noalias() = (h * h * h * h / 384.0) * (cs.gap_abs * B);
     for (int c = 0; c < nc_; ++c) {
-        if (across(c, gaps_end_(2 * c))) return false;
         const HermiteGap p = hermite_gap(c, h);
         // The cubic's minimum on [0, 1]: at an end or where p' = 0.
         double low = std::min(p.g0, p.g1);
@@ -80,9 +75,8 @@ bool ExactIntegrator::step_clear(double h) {
         } else if (Bq != 0.0) {
             consider(-C / Bq);
         }
-        const double error = factor * cs.gap_abs.row(c).dot(B);
         const double scale = std::abs(p.g0) + std::abs(p.g1) + std::abs(p.d0) + std::abs(p.d1);
-        if (!(low > error + 1e-12 * scale)) return false;
+        if (!(low > clear_error_(c) + 1e-12 * scale)) return false;
     }
     return true;
 }
@@ -123,11 +117,19 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
             out[d].velocity = (c1 + sigma * (2.0 * c2 + 3.0 * sigma * c3)) / h;
             out[d].acceleration = (2.0 * c2 + 6.0 * sigma * c3) / (h * h);
         }
+        // The ends are the caller's data exactly (the cubic gives them only to rounding), so
+        // that the next step's start is this step's end bit for bit.
+        if (sigma == 0.0 || sigma == 1.0) {
+            const Eigen::VectorXd &x = sigma == 0.0 ? x0 : x1, &v = sigma == 0.0 ? v0 : v1;
+            for (int d = 0; d < nd_; ++d) out[d].value = x(d), out[d].velocity = v(d);
+        }
     };
     std::vector<MotionSample>&start = cubic_start_, &end = cubic_end_;
     start.resize(nd_), end.resize(nd_);
     sample(0.0, start);
-    if (nc_) gap_values(z_, start, gaps_start_);
+    if (nc_ && !end_gaps_.match(cs_, z_, start)) gap_values(z_, start, gaps_start_);
+    else if (nc_) gaps_start_ = end_gaps_.gaps;
+    end_gaps_.cs = nullptr;
     int substeps = nc_ ? resolving(h) : 1;
     if (substeps > 1) {
         // One step over the whole of h when the gap bound shows that no contact can change side.
@@ -142,9 +144,11 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
             z_.swap(z1), gaps_start_.swap(gaps_end_);
             sample(1.0, cached_motion_);
             cached_t_ = t0 + h;
+            end_gaps_.keep(cs_, z_, cached_motion_, gaps_start_);
             return;
         }
     }
+    bool last_substep_swapped = false;  // gaps_start_ then holds z_'s gaps at the step's end
     for (int i = 0; i < substeps;) {
         const double sigma_a = static_cast<double>(i) / substeps;
         const double sigma_b = i + 1 == substeps ? 1.0 : static_cast<double>(i + 1) / substeps;
@@ -164,8 +168,10 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
             changes = across(c, gaps_end_(2 * c)) || hermite_dips(c, h / substeps);
         if (!changes) {
             z_.swap(z1), gaps_start_.swap(gaps_end_), start.swap(end), ++i;
+            last_substep_swapped = true;
             continue;
         }
+        last_substep_swapped = false;
         // A contact changes side in this substep: the general path (drives sampled from their
         // Hermite segments, the same cubic), events located on the exact solution.
         double worst = 0.0;
@@ -187,6 +193,7 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
     // The motion at the step's end, for reactions() and the next step's gaps.
     sample(1.0, cached_motion_);
     cached_t_ = t0 + h;
+    if (nc_ && last_substep_swapped) end_gaps_.keep(cs_, z_, cached_motion_, gaps_start_);
 }
 
 }  // namespace coilspring::detail

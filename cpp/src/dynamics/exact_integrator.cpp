@@ -182,7 +182,10 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
     const Eigen::Index K = cs.lambda.size(), ns = static_cast<Eigen::Index>(signals_.size());
     if (f.serial != step_modal_serial_ || cs_ != step_modal_cs_) {
         const Eigen::Map<const Eigen::MatrixXd> C(f.coeff.data(), ns, kNodes);  // (sig, i)
-        step_modal_.noalias() = cs.G * C.cast<cplx>();
+        // G c_i on interleaved reals, (G_re + i G_im) C = G_re C + i G_im C: one real product.
+        step_modal_.resize(K, kNodes);
+        const Eigen::Map<const Eigen::MatrixXd> G(reinterpret_cast<const double*>(cs.G.data()), 2 * K, ns);
+        Eigen::Map<Eigen::MatrixXd>(reinterpret_cast<double*>(step_modal_.data()), 2 * K, kNodes).noalias() = G * C;
         step_modal_serial_ = f.serial, step_modal_cs_ = cs_;
     }
     z.resize(K);
@@ -523,6 +526,7 @@ void ExactIntegrator::begin(double t, const Eigen::VectorXd& q, const Eigen::Vec
     y << q, v;
     enter_state(y);
     motion_changed();
+    end_gaps_.cs = nullptr;
     motion_at(t, motion_);
     if (nc_) gap_values(z_, motion_, gaps_start_);
 }
@@ -535,12 +539,14 @@ void ExactIntegrator::set_modal_state(double t, const std::vector<char>& active,
     cs_ = &cs;
     z_ = z;
     motion_changed();
+    end_gaps_.cs = nullptr;
     motion_at(t, motion_);
     if (nc_) gap_values(z_, motion_, gaps_start_);
 }
 
 void ExactIntegrator::step(double t0, double h) {
     motion_changed();
+    end_gaps_.cs = nullptr;
     // The drives changed: gaps at the step start from the new motion (continuous with the old).
     motion_at(t0, motion_);
     if (nc_) gap_values(z_, motion_, gaps_start_);

@@ -259,6 +259,8 @@ private:
     const ContactState* step_modal_cs_ = nullptr;
     Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
     Eigen::VectorXcd z_end_, z_event_, z_probe_;   // z_probe_: gap_at()'s state
+    Eigen::MatrixXd clear_forcing_;   // step_clear(): the modal forcing's derivatives at the start (2K x 4)
+    Eigen::VectorXd clear_error_;     // step_clear(): each gap's interpolation error bound
     Eigen::VectorXd gaps_event_;
     struct Crossing {
         double estimate;   // Hermite estimate of the time in the step
@@ -271,6 +273,24 @@ private:
     Eigen::VectorXd u_, x_, reaction_;                    // drive signals, prescribed motion, record()'s reactions
     Eigen::Matrix<double, 4, Eigen::Dynamic> cubic_;      // step_cubic(): monomial coefficients per drive
     std::vector<MotionSample> cubic_start_, cubic_end_;   // step_cubic(): motion at the substep ends
+    // step_cubic()'s gaps at its end, for the next step's start: the caller's clock starts each
+    // step where the last ended, and the gaps are a function of (state, z, motion) alone.
+    struct EndGaps {
+        const ContactState* cs = nullptr;   // nullptr: nothing kept
+        Eigen::VectorXcd z;
+        std::vector<MotionSample> motion;
+        Eigen::VectorXd gaps;
+        void keep(const ContactState* state, const Eigen::VectorXcd& z_end, const std::vector<MotionSample>& m,
+                  const Eigen::VectorXd& g) {
+            cs = state, z = z_end, motion = m, gaps = g;
+        }
+        bool match(const ContactState* state, const Eigen::VectorXcd& z_start, const std::vector<MotionSample>& m) const {
+            if (state != cs || z_start.size() != z.size() || !(z_start.array() == z.array()).all()) return false;
+            for (std::size_t d = 0; d < m.size(); ++d)
+                if (m[d].value != motion[d].value || m[d].velocity != motion[d].velocity) return false;
+            return true;
+        }
+    } end_gaps_;
     double cached_t_ = std::numeric_limits<double>::quiet_NaN();
     std::size_t next_break_ = 0;                          // first breakpoint not passed
     double grid_interval_ = 0.0;                          // the interval the grid weights are for
