@@ -111,17 +111,22 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
         cubic_(3, d) = 2.0 * a + b - 2.0 * e + f;
     }
     const auto sample = [&](double sigma, std::vector<MotionSample>& out) {
+        // The ends are the caller's data exactly (the cubic gives them only to rounding), so
+        // that the next step's start is this step's end bit for bit.
+        if (sigma == 0.0 || sigma == 1.0) {
+            const bool at_start = sigma == 0.0;
+            const Eigen::VectorXd &x = at_start ? x0 : x1, &v = at_start ? v0 : v1;
+            for (int d = 0; d < nd_; ++d) {
+                out[d].value = x(d), out[d].velocity = v(d);
+                out[d].acceleration = (2.0 * cubic_(2, d) + (at_start ? 0.0 : 6.0 * cubic_(3, d))) / (h * h);
+            }
+            return;
+        }
         for (int d = 0; d < nd_; ++d) {
             const double c1 = cubic_(1, d), c2 = cubic_(2, d), c3 = cubic_(3, d);
             out[d].value = cubic_(0, d) + sigma * (c1 + sigma * (c2 + sigma * c3));
             out[d].velocity = (c1 + sigma * (2.0 * c2 + 3.0 * sigma * c3)) / h;
             out[d].acceleration = (2.0 * c2 + 6.0 * sigma * c3) / (h * h);
-        }
-        // The ends are the caller's data exactly (the cubic gives them only to rounding), so
-        // that the next step's start is this step's end bit for bit.
-        if (sigma == 0.0 || sigma == 1.0) {
-            const Eigen::VectorXd &x = sigma == 0.0 ? x0 : x1, &v = sigma == 0.0 ? v0 : v1;
-            for (int d = 0; d < nd_; ++d) out[d].value = x(d), out[d].velocity = v(d);
         }
     };
     std::vector<MotionSample>&start = cubic_start_, &end = cubic_end_;
