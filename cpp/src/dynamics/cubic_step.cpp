@@ -39,7 +39,7 @@ bool ExactIntegrator::step_clear(double h) {
     Eigen::MatrixXd& F = clear_forcing_;
     F.setZero(2 * K, 4);
     F.col(0) = as_reals(cs.g0);
-    const Eigen::Map<const Eigen::MatrixXd> G(reinterpret_cast<const double*>(cs.G.data()), 2 * K, ns);
+    const Eigen::Map<const Eigen::MatrixXd> G = as_real_rows(cs.G);
     for (Eigen::Index sig = 0; sig < ns; ++sig) {
         const int d = signals_[sig].drive, o = signals_[sig].order;
         const double dq[4] = {cubic_(0, d), cubic_(1, d) / h, 2.0 * cubic_(2, d) / (h * h),
@@ -132,8 +132,10 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
     std::vector<MotionSample>&start = cubic_start_, &end = cubic_end_;
     start.resize(nd_), end.resize(nd_);
     sample(0.0, start);
-    if (nc_ && !end_gaps_.match(cs_, z_, start)) gap_values(z_, start, gaps_start_);
-    else if (nc_) gaps_start_ = end_gaps_.gaps;
+    if (nc_) {
+        if (end_gaps_.match(cs_, z_, start)) gaps_start_ = end_gaps_.gaps;
+        else gap_values(z_, start, gaps_start_);
+    }
     end_gaps_.cs = nullptr;
     int substeps = nc_ ? resolving(h) : 1;
     if (substeps > 1) {

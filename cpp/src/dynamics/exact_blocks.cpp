@@ -25,12 +25,6 @@
 namespace coilspring::detail {
 namespace {
 constexpr Eigen::Index kMaxBlockIntervals = 64;
-
-// z (complex, contiguous columns) as interleaved (re, im) reals.
-template <class Z>
-Eigen::Map<const Eigen::MatrixXd> reals(const Z& z) {
-    return {reinterpret_cast<const double*>(z.data()), 2 * z.rows(), z.cols()};
-}
 }  // namespace
 
 Eigen::Index ExactIntegrator::run_block(Eigen::Index k, double dt, SimulationOutput& out) {
@@ -185,8 +179,7 @@ void ExactIntegrator::propagate_block(const StepWeights& w, Eigen::Index steps) 
     Block& b = block_;
     const Eigen::Index K = cs_->lambda.size(), P = b.coeff.rows();
     reserve_columns(b.forcing, 2 * K, steps);
-    const Eigen::Map<const Eigen::MatrixXd> W(reinterpret_cast<const double*>(w.forcing.data()), 2 * K, P);
-    if (P) blas::multiply(b.forcing.leftCols(steps), W, b.coeff.leftCols(steps));
+    if (P) blas::multiply(b.forcing.leftCols(steps), as_real_rows(w.forcing), b.coeff.leftCols(steps));
     else b.forcing.setZero();
     reserve_columns(b.z, K, steps);
     // On interleaved (re, im) reals: std::complex's product checks for NaNs and does not vectorise.
@@ -209,7 +202,7 @@ void ExactIntegrator::block_gaps(Eigen::Index steps) {
     Block& b = block_;
     const Eigen::Index nw = static_cast<Eigen::Index>(b.watched.size());
     reserve_columns(b.gaps, 2 * nw, steps);
-    if (nw) blas::multiply(b.gaps.leftCols(steps), b.watched_rows, reals(b.z.leftCols(steps)));
+    if (nw) blas::multiply(b.gaps.leftCols(steps), b.watched_rows, as_real_rows(b.z.leftCols(steps)));
     for (Eigen::Index s = 0; s < steps; ++s) {
         double* g = b.gaps.col(s).data();
         for (Eigen::Index i = 0; i < nw; ++i) {

@@ -184,8 +184,8 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
         const Eigen::Map<const Eigen::MatrixXd> C(f.coeff.data(), ns, kNodes);  // (sig, i)
         // G c_i on interleaved reals, (G_re + i G_im) C = G_re C + i G_im C: one real product.
         step_modal_.resize(K, kNodes);
-        const Eigen::Map<const Eigen::MatrixXd> G(reinterpret_cast<const double*>(cs.G.data()), 2 * K, ns);
-        Eigen::Map<Eigen::MatrixXd>(reinterpret_cast<double*>(step_modal_.data()), 2 * K, kNodes).noalias() = G * C;
+        Eigen::Map<Eigen::MatrixXd>(reinterpret_cast<double*>(step_modal_.data()), 2 * K, kNodes).noalias() =
+            as_real_rows(cs.G) * C;
         step_modal_serial_ = f.serial, step_modal_cs_ = cs_;
     }
     z.resize(K);
@@ -194,44 +194,42 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
     scale[0] = s;
     for (int i = 1; i < kNodes; ++i) scale[i] = scale[i - 1] * i * x;
     phi_re_.resize((kNodes + 1) * K), phi_im_.resize((kNodes + 1) * K);
-    if (phi_functions_small(cs.lambda.data(), K, s, kNodes, phi_re_.data(), phi_im_.data())) {
-        // Resolved steps (|lambda s| <= pi / 2 with contacts): every mode's phi functions at once,
-        // then the sum term by term over the modes (loops that vectorise), on split re / im.
-        acc_re_.resize(K), acc_im_.resize(K);
-        double* ar = acc_re_.data();
-        double* ai = acc_im_.data();
-        const double* p0r = phi_re_.data();
-        const double* p0i = phi_im_.data();
-        const double* p1r = p0r + K;
-        const double* p1i = p0i + K;
-        const cplx* z0p = z0.data();
-        const cplx* g0p = cs.g0.data();
+    // Every mode's phi functions at once where |lambda s| is small (resolved steps: |lambda s| <=
+    // pi / 2 with contacts), else mode by mode; then the sum term by term over the modes (loops
+    // that vectorise), on split re / im.
+    if (!phi_functions_small(cs.lambda.data(), K, s, kNodes, phi_re_.data(), phi_im_.data())) {
+        cplx phi[kNodes + 1];
         for (Eigen::Index j = 0; j < K; ++j) {
-            const double zr = z0p[j].real(), zi = z0p[j].imag(), gr = s * g0p[j].real(), gi = s * g0p[j].imag();
-            ar[j] = p0r[j] * zr - p0i[j] * zi + p1r[j] * gr - p1i[j] * gi;
-            ai[j] = p0r[j] * zi + p0i[j] * zr + p1r[j] * gi + p1i[j] * gr;
+            phi_functions(cs.lambda(j) * s, kNodes, phi);
+            for (int k = 0; k <= kNodes; ++k) phi_re_[k * K + j] = phi[k].real(), phi_im_[k * K + j] = phi[k].imag();
         }
-        for (int i = 0; i < kNodes; ++i) {
-            const double* pr = p0r + (i + 1) * K;
-            const double* pi = p0i + (i + 1) * K;
-            const cplx* m = step_modal_.col(i).data();
-            const double c = scale[i];
-            for (Eigen::Index j = 0; j < K; ++j) {
-                const double mr = c * m[j].real(), mi = c * m[j].imag();
-                ar[j] += pr[j] * mr - pi[j] * mi;
-                ai[j] += pr[j] * mi + pi[j] * mr;
-            }
-        }
-        for (Eigen::Index j = 0; j < K; ++j) z(j) = cplx(ar[j], ai[j]);
-        return;
     }
-    cplx phi[kNodes + 1];
+    acc_re_.resize(K), acc_im_.resize(K);
+    double* ar = acc_re_.data();
+    double* ai = acc_im_.data();
+    const double* p0r = phi_re_.data();
+    const double* p0i = phi_im_.data();
+    const double* p1r = p0r + K;
+    const double* p1i = p0i + K;
+    const cplx* z0p = z0.data();
+    const cplx* g0p = cs.g0.data();
     for (Eigen::Index j = 0; j < K; ++j) {
-        phi_functions(cs.lambda(j) * s, kNodes, phi);
-        cplx acc = phi[0] * z0(j) + s * phi[1] * cs.g0(j);
-        for (int i = 0; i < kNodes; ++i) acc += scale[i] * phi[i + 1] * step_modal_(j, i);
-        z(j) = acc;
+        const double zr = z0p[j].real(), zi = z0p[j].imag(), gr = s * g0p[j].real(), gi = s * g0p[j].imag();
+        ar[j] = p0r[j] * zr - p0i[j] * zi + p1r[j] * gr - p1i[j] * gi;
+        ai[j] = p0r[j] * zi + p0i[j] * zr + p1r[j] * gi + p1i[j] * gr;
     }
+    for (int i = 0; i < kNodes; ++i) {
+        const double* pr = p0r + (i + 1) * K;
+        const double* pi = p0i + (i + 1) * K;
+        const cplx* m = step_modal_.col(i).data();
+        const double c = scale[i];
+        for (Eigen::Index j = 0; j < K; ++j) {
+            const double mr = c * m[j].real(), mi = c * m[j].imag();
+            ar[j] += pr[j] * mr - pi[j] * mi;
+            ai[j] += pr[j] * mi + pi[j] * mr;
+        }
+    }
+    for (Eigen::Index j = 0; j < K; ++j) z(j) = cplx(ar[j], ai[j]);
 }
 
 // z1 = e^{lambda h} z0 + forcing . coeff + constant, by hand: forcing is complex, coeff real.

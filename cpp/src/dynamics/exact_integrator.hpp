@@ -113,6 +113,13 @@ private:
     static Eigen::Map<const Eigen::VectorXd> as_reals(const Eigen::VectorXcd& z) {
         return {reinterpret_cast<const double*>(z.data()), 2 * z.size()};
     }
+    // A complex matrix with contiguous columns (a matrix, or a block of whole columns) as
+    // interleaved (re, im) reals, 2 rows per complex row: (A_re + i A_im) B for a real B is then
+    // one real product.
+    template <class Z>
+    static Eigen::Map<const Eigen::MatrixXd> as_real_rows(const Z& z) {
+        return {reinterpret_cast<const double*>(z.data()), 2 * z.rows(), z.cols()};
+    }
     bool advance(double t0, double t1, bool grid, int substeps, double& worst_ratio);
     double locate(int c, const StepForcing& f, double s_new, double guess);
     struct HermiteGap {

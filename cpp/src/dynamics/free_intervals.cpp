@@ -80,8 +80,7 @@ void ExactIntegrator::bound_intervals(const Eigen::MatrixXd& coeff, const Eigen:
         }
     reserve_columns(forcing0_, 2 * K, steps), reserve_columns(variations_, K, steps);
     if (ns) {
-        const Eigen::Map<const Eigen::MatrixXd> G(reinterpret_cast<const double*>(cs.G.data()), 2 * K, ns);
-        blas::multiply(forcing0_.leftCols(steps), G, coeff.topLeftCorner(ns, steps));
+        blas::multiply(forcing0_.leftCols(steps), as_real_rows(cs.G), coeff.topLeftCorner(ns, steps));
         blas::multiply(variations_.leftCols(steps), cs.G_abs, spreads_.leftCols(steps));
     } else {
         forcing0_.setZero(), variations_.setZero();
