@@ -46,8 +46,11 @@ Sweep sweep(double fs, double duration, double amplitude, double f0, double f1) 
 
 // Steps the element through the spline knots (relative motion; the installed deflection is
 // the element's preload) and returns the top seat force after each step (index 0: start).
-// round_trip: the state is serialized and restored before every step.
-Eigen::VectorXd element_top_force(SpringElement& e, const Sweep& w, double offset, bool round_trip = false) {
+// rollback: before every step, a trial step with the seats held where they are, then the state
+// saved before it restored, as a master iterating on a step does. The trial ends at the motion
+// the real step starts from, in another state: what the element kept from the trial's end must
+// not be taken for the restored start.
+Eigen::VectorXd element_top_force(SpringElement& e, const Sweep& w, double offset, bool rollback = false) {
     const SampledExcitation spline(w.t, w.x.array() + offset);
     const int top = e.seat_dof("top_uz");
     const Eigen::Index m = e.seat_dof_count(), n = w.t.size();
@@ -57,9 +60,14 @@ Eigen::VectorXd element_top_force(SpringElement& e, const Sweep& w, double offse
     e.reset(0.0);
     F(0) = e.seat_forces()(top);
     for (Eigen::Index k = 1; k < n; ++k) {
+        if (rollback) {
+            const std::vector<double> saved = e.serialize();
+            e.set_seat_motion(x, v);
+            e.do_step(e.time(), w.t(k) - w.t(k - 1));
+            e.deserialize(saved);
+        }
         const MotionSample s = spline.at(w.t(k));
         x(top) = s.value - offset, v(top) = s.velocity;
-        if (round_trip) e.deserialize(e.serialize());
         e.set_seat_motion(x, v);
         e.do_step(e.time(), w.t(k) - w.t(k - 1));
         F(k) = e.seat_forces()(top);
@@ -178,17 +186,17 @@ TEST_CASE("element: preload force, rollback, bad input, threads", "[force_elemen
         CHECK_THROWS_AS(e.deserialize(wrong), InvalidParameter);
     }
     SECTION("a step starts from the gaps the last one ended with: the same as recomputing them") {
-        // Restoring a state drops what the integrator kept from the last step, so the run
-        // with a round trip before every step recomputes each step's starting gaps. The gaps
-        // decide where the steps resolve and where events are sought; the coils rattle here
-        // (thousands of events), so a different decision would show in the forces.
+        // After a rollback the gaps kept from the trial step's end must not be used: the run
+        // with a trial step and a rollback before every step recomputes each step's starting
+        // gaps, the plain run keeps them. The gaps decide where the steps resolve and where
+        // events are sought; the coils rattle here (thousands of events), so a different
+        // decision would show in the forces.
         const Sweep w = sweep(2000.0, 0.3, 0.22 * fig.travel_to_solid, 5.0, 80.0);
         e.set_preload_deflection(0.8 * fig.travel_to_solid);
         const Eigen::VectorXd kept = element_top_force(e, w, -0.8 * fig.travel_to_solid);
-        const long events = e.contact_events();
-        CHECK(events > 100);
-        CHECK(element_top_force(e, w, -0.8 * fig.travel_to_solid, true) == kept);
-        CHECK(e.contact_events() == events);
+        CHECK(e.contact_events() > 100);
+        // (contact_events() counts the trial steps' events too: "since the last reset")
+        CHECK(element_top_force(e, w, -0.8 * fig.travel_to_solid, /*rollback=*/true) == kept);
     }
     SECTION("bad input is rejected with the parameter named") {
         CHECK_THROWS_WITH(e.set_seat_motion(Eigen::Vector2d(0, NAN), Eigen::Vector2d(0, 0)), Contains("seat displacement"));
