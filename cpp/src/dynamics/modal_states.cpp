@@ -10,6 +10,7 @@
 #include "dynamics/dynamics_internal.hpp"
 #include "dynamics/phi_functions.hpp"
 #include "dynamics/reachable_subspace.hpp"
+#include "dynamics/underdamped_modes.hpp"
 
 namespace coilspring::detail {
 namespace {
@@ -23,6 +24,19 @@ constexpr double kErrorShare = 0.1;     // interpolation error allowed per step,
 // (kMaxCondition x 1e-16). Round-off alone leaves ~1e-11 (identical springs, 298 states).
 constexpr Eigen::Index kMinReducedStates = 100;
 constexpr double kInvariance = 1e-9;
+// The undamped-mode path's residual, row by row against the size of its terms (a few hundred
+// round-offs: about what a dense eigensolver leaves on the same matrix), and how far its basis
+// may depart from V^-1 V = I (a mode found twice departs by order 1).
+constexpr double kResidual = 1e-14;
+constexpr double kBiorthogonality = 1e-6;
+
+// A X for real A and complex X by two real products (a cast complex A would be multiplied as complex).
+Eigen::MatrixXcd real_times(const Eigen::MatrixXd& A, const Eigen::MatrixXcd& X) {
+    Eigen::MatrixXcd out(A.rows(), X.cols());
+    out.real() = A * X.real();
+    out.imag() = A * X.imag();
+    return out;
+}
 }  // namespace
 
 ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Drive>& drives,
@@ -32,6 +46,17 @@ ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Driv
     if (mass_.info() != Eigen::Success) throw InvalidParameter("M_ff", "must be symmetric positive definite");
     const double c_scale = sys_.C_ff.cwiseAbs().maxCoeff();
     symmetric_damping_ = (sys_.C_ff - sys_.C_ff.transpose()).cwiseAbs().maxCoeff() <= 1e-13 * c_scale;
+    const double k_scale = sys_.K_ff.cwiseAbs().maxCoeff();
+    symmetric_ = symmetric_damping_ && (sys_.K_ff - sys_.K_ff.transpose()).cwiseAbs().maxCoeff() <= 1e-13 * k_scale;
+    if (symmetric_ && n_ > 0) {  // mass-normalised once: L^-1 K L^-T, L^-1 C L^-T, L^-1 a_c (M = L L^T)
+        const auto L = mass_.matrixL();
+        K_tilde_ = L.solve(Eigen::MatrixXd(L.solve(sys_.K_ff).transpose()));
+        C_tilde_ = L.solve(Eigen::MatrixXd(L.solve(sys_.C_ff).transpose()));
+        K_tilde_ = 0.5 * (K_tilde_ + K_tilde_.transpose()).eval();
+        C_tilde_ = 0.5 * (C_tilde_ + C_tilde_.transpose()).eval();
+        contact_tilde_.resize(n_, nc_);
+        for (int c = 0; c < nc_; ++c) contact_tilde_.col(c) = L.solve(contacts_[c].a_free);
+    }
     ap_shape_.setZero(nc_, nd_);
     contact_rows_.resize(nc_, n_);
     for (int c = 0; c < nc_; ++c) contact_rows_.row(c) = contacts_[c].a_free.transpose();
@@ -55,6 +80,108 @@ void ModalSystem::make_signals(double rtol) {
             const double tolerance = kErrorShare * rtol * scale * std::pow(w, order);
             signals_.push_back({d, order, tolerance, forces[order]});
         }
+    }
+}
+
+Eigen::MatrixXcd ModalSystem::l1_orthogonal_rows(const Eigen::MatrixXcd& V) const {
+    // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
+    // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
+    // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V. L1 v of every mode in three products.
+    const Eigen::Index n = n_, K = V.cols();
+    const Eigen::MatrixXcd X = V.topRows(n), Y = V.bottomRows(n);
+    Eigen::MatrixXcd top = real_times(sys_.C_ff, X) + real_times(sys_.M_ff, Y), bottom = real_times(sys_.M_ff, X);
+    Eigen::MatrixXcd Vinv(K, 2 * n);
+    for (Eigen::Index k = 0; k < K; ++k) {
+        // v^T L1 v, no conjugate
+        const cplx d = X.col(k).cwiseProduct(top.col(k)).sum() + Y.col(k).cwiseProduct(bottom.col(k)).sum();
+        Vinv.row(k).head(n) = top.col(k).transpose() / d;
+        Vinv.row(k).tail(n) = bottom.col(k).transpose() / d;
+    }
+    return Vinv;
+}
+
+namespace {
+// V^-1 V = I for the whole basis (the kept modes and their conjugates): the rows of the kept
+// modes against both, to kBiorthogonality.
+bool biorthogonal(const Eigen::MatrixXcd& Vinv, const Eigen::MatrixXcd& V) {
+    // With A = Vinv, B = V: A B = (ArBr - AiBi) + i (ArBi + AiBr), A conj(B) = (ArBr + AiBi) + i (AiBr - ArBi).
+    const Eigen::MatrixXd Ar = Vinv.real(), Ai = Vinv.imag(), Br = V.real(), Bi = V.imag();
+    const Eigen::MatrixXd rr = Ar * Br, ii = Ai * Bi, ri = Ar * Bi, ir = Ai * Br;
+    const Eigen::Index K = V.cols();
+    const double same = ((rr - ii - Eigen::MatrixXd::Identity(K, K)).cwiseAbs() + (ri + ir).cwiseAbs()).maxCoeff();
+    const double other = ((rr + ii).cwiseAbs() + (ir - ri).cwiseAbs()).maxCoeff();
+    return same <= kBiorthogonality && other <= kBiorthogonality;
+}
+}  // namespace
+
+bool ModalSystem::undamped_path(const std::vector<char>& active, Modes& modes) const {
+    const Eigen::Index n = n_;
+    Eigen::MatrixXd K_tilde = K_tilde_;
+    for (int c = 0; c < nc_; ++c)
+        if (active[c]) K_tilde.noalias() += contacts_[c].stiffness * contact_tilde_.col(c) * contact_tilde_.col(c).transpose();
+    Eigen::MatrixXcd shapes;
+    if (!underdamped_modes(K_tilde, C_tilde_, kResidual, modes.lambda, shapes)) return false;
+    Eigen::MatrixXd q_re = shapes.real(), q_im = shapes.imag();  // q = L^-T x
+    mass_.matrixU().solveInPlace(q_re);
+    mass_.matrixU().solveInPlace(q_im);
+    modes.V.resize(2 * n, n);
+    modes.V.topRows(n).real() = q_re, modes.V.topRows(n).imag() = q_im;
+    modes.V.bottomRows(n) = modes.V.topRows(n) * modes.lambda.asDiagonal();
+    modes.weight.assign(n, 2.0);
+    modes.Vinv = l1_orthogonal_rows(modes.V);
+    modes.states = 2 * n;
+    return biorthogonal(modes.Vinv, modes.V);
+}
+
+void ModalSystem::dense_path(const Eigen::MatrixXd& H, const ReachableSubspace* reach, double w, Modes& modes) const {
+    const Eigen::Index n = n_, N = 2 * n_;
+    Eigen::EigenSolver<Eigen::MatrixXd> es;
+    es.setMaxIterations(200 * H.rows());
+    es.compute(H, true);
+    if (es.info() != Eigen::Success)
+        throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed (" +
+                                std::string(H.allFinite() ? "no convergence" : "non-finite entries") + ")");
+    const Eigen::VectorXcd all = es.eigenvalues();
+    Eigen::MatrixXcd V_all;
+    if (reach) V_all.noalias() = reach->Q.cast<cplx>() * es.eigenvectors();
+    else V_all = es.eigenvectors();
+    V_all.topRows(n) /= w;  // undo the balancing: eigenvectors of A itself
+    const Eigen::Index R = all.size();
+    modes.states = R;
+    const double scale = all.cwiseAbs().maxCoeff();
+    std::vector<int> kept;
+    modes.weight.clear();
+    std::vector<char> used(R, 0);
+    for (Eigen::Index j = 0; j < R; ++j) {
+        if (used[j]) continue;
+        used[j] = 1;
+        if (std::abs(all(j).imag()) <= 1e-12 * scale) {
+            kept.push_back(static_cast<int>(j)), modes.weight.push_back(1.0);
+            continue;
+        }
+        Eigen::Index partner = -1;
+        for (Eigen::Index k = j + 1; k < R && partner < 0; ++k)
+            if (!used[k] && std::abs(all(k) - std::conj(all(j))) <= 1e-10 * scale) partner = k;
+        if (partner < 0) throw NotDiagonalizable("exact integrator: complex eigenvalue without its conjugate");
+        used[partner] = 1;
+        kept.push_back(static_cast<int>(all(j).imag() > 0 ? j : partner)), modes.weight.push_back(2.0);
+    }
+    const Eigen::Index kept_count = static_cast<Eigen::Index>(kept.size());
+    modes.lambda.resize(kept_count);
+    modes.V.resize(N, kept_count);
+    for (Eigen::Index k = 0; k < kept_count; ++k) modes.lambda(k) = all(kept[k]), modes.V.col(k) = V_all.col(kept[k]);
+    modes.Vinv.resize(kept_count, N);
+    if (reach) {
+        // z = Vr^-1 Q^T D y with D = diag(w I, I): the balancing on the displacement columns.
+        const Eigen::MatrixXcd Vinv_reduced =
+            Eigen::PartialPivLU<Eigen::MatrixXcd>(es.eigenvectors()).inverse() * reach->Q.transpose().cast<cplx>();
+        for (Eigen::Index k = 0; k < kept_count; ++k) modes.Vinv.row(k) = Vinv_reduced.row(kept[k]);
+        modes.Vinv.leftCols(n) *= w;
+    } else if (symmetric_damping_) {
+        modes.Vinv = l1_orthogonal_rows(modes.V);
+    } else {
+        const Eigen::MatrixXcd inverse = Eigen::PartialPivLU<Eigen::MatrixXcd>(V_all).inverse();  // square: the whole
+        for (Eigen::Index k = 0; k < kept_count; ++k) modes.Vinv.row(k) = inverse.row(kept[k]);
     }
 }
 
@@ -97,11 +224,10 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     }
     accelerations.col(ns) = mass_.solve(constant_force);
 
-    // The eigen decomposition A V = V diag(lambda), on the subspace the forcing and the start
-    // reach when that is much smaller than the whole (identical springs in parallel), else on
-    // the whole; Vinv_reduced (r x N, balanced coordinates) in the first case.
-    Eigen::VectorXcd lambda;
-    Eigen::MatrixXcd V, Vinv_reduced;
+    // The eigen decomposition A V = V diag(lambda): on the subspace the forcing and the start
+    // reach when that is much smaller than the whole (identical springs in parallel); else, with
+    // C symmetric and every mode underdamped, from the undamped modes (underdamped_modes.hpp);
+    // else (or where that path does not converge) by Eigen's EigenSolver on the whole.
     ReachableSubspace reach;
     bool reduced = false;
     if (start && N >= kMinReducedStates) {
@@ -110,77 +236,18 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
         S.col(ns + 1).head(n) = w * start->head(n), S.col(ns + 1).tail(n) = start->tail(n);
         reduced = reachable_subspace(A, S, N / 2, kInvariance, reach);
     }
-    Eigen::EigenSolver<Eigen::MatrixXd> es;
-    es.setMaxIterations(200 * N);
-    es.compute(reduced ? reach.H : A, true);
-    if (es.info() != Eigen::Success)
-        throw NotDiagonalizable("exact integrator: eigen decomposition of the system matrix failed (" +
-                                std::string(A.allFinite() ? "no convergence" : "non-finite entries") + ")");
-    lambda = es.eigenvalues();
-    if (reduced) {
-        const Eigen::MatrixXcd Vr = es.eigenvectors();
-        V.noalias() = reach.Q.cast<cplx>() * Vr;
-        Vinv_reduced.noalias() = Eigen::PartialPivLU<Eigen::MatrixXcd>(Vr).inverse() * reach.Q.transpose().cast<cplx>();
-    } else {
-        V = es.eigenvectors();
-    }
-    V.topRows(n) /= w;  // undo the balancing: eigenvectors of A itself
-    const Eigen::Index R = lambda.size();
-    cs.states = R;
-    // Keep one mode of each conjugate pair (weight 2) and every real mode (weight 1).
-    const double scale = lambda.cwiseAbs().maxCoeff();
-    std::vector<int> kept;
-    std::vector<double> weight;
-    std::vector<char> used(R, 0);
-    for (Eigen::Index j = 0; j < R; ++j) {
-        if (used[j]) continue;
-        used[j] = 1;
-        if (std::abs(lambda(j).imag()) <= 1e-12 * scale) {
-            kept.push_back(static_cast<int>(j)), weight.push_back(1.0);
-            continue;
-        }
-        Eigen::Index partner = -1;
-        for (Eigen::Index k = j + 1; k < R && partner < 0; ++k)
-            if (!used[k] && std::abs(lambda(k) - std::conj(lambda(j))) <= 1e-10 * scale) partner = k;
-        if (partner < 0) throw NotDiagonalizable("exact integrator: complex eigenvalue without its conjugate");
-        used[partner] = 1;
-        kept.push_back(static_cast<int>(lambda(j).imag() > 0 ? j : partner)), weight.push_back(2.0);
-    }
-    const Eigen::Index K_modes = static_cast<Eigen::Index>(kept.size());
-    cs.lambda.resize(K_modes);
-    cs.Vq.resize(n, K_modes), cs.Vv.resize(n, K_modes), cs.Vinv.resize(K_modes, N);
-    for (Eigen::Index k = 0; k < K_modes; ++k) {
-        const int j = kept[k];
-        cs.lambda(k) = lambda(j);
-        cs.Vq.col(k) = weight[k] * V.col(j).head(n);
-        cs.Vv.col(k) = weight[k] * V.col(j).tail(n);
-    }
+    Modes modes;
+    if (reduced || !symmetric_ || !undamped_path(active, modes)) dense_path(reduced ? reach.H : A, reduced ? &reach : nullptr, w, modes);
+    cs.states = modes.states;
+    const Eigen::VectorXcd& lambda = modes.lambda;
+    const Eigen::MatrixXcd& V = modes.V;
+    const std::vector<double>& weight = modes.weight;
+    const Eigen::Index K_modes = lambda.size();
+    cs.lambda = lambda;
+    cs.Vq.resize(n, K_modes), cs.Vv.resize(n, K_modes);
+    for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vq.col(k) = weight[k] * V.col(k).head(n), cs.Vv.col(k) = weight[k] * V.col(k).tail(n);
+    cs.Vinv = std::move(modes.Vinv);
     cs.omega_max = cs.lambda.cwiseAbs().maxCoeff();
-    if (reduced) {
-        // z = Vinv_reduced D y with D = diag(w I, I): the balancing on the displacement columns.
-        for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vinv.row(k) = Vinv_reduced.row(kept[k]);
-        cs.Vinv.leftCols(n) *= w;
-    } else if (symmetric_damping_) {
-        // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
-        // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
-        // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V.
-        // L1 v of every kept mode in three products (real matrices on complex vectors).
-        Eigen::MatrixXcd X(n, K_modes), Y(n, K_modes);
-        for (Eigen::Index k = 0; k < K_modes; ++k) X.col(k) = V.col(kept[k]).head(n), Y.col(k) = V.col(kept[k]).tail(n);
-        Eigen::MatrixXcd top(n, K_modes), bottom(n, K_modes);
-        top.noalias() = sys_.C_ff.cast<cplx>() * X;
-        top.noalias() += sys_.M_ff.cast<cplx>() * Y;
-        bottom.noalias() = sys_.M_ff.cast<cplx>() * X;
-        for (Eigen::Index k = 0; k < K_modes; ++k) {
-            // v^T L1 v, no conjugate
-            const cplx d = X.col(k).cwiseProduct(top.col(k)).sum() + Y.col(k).cwiseProduct(bottom.col(k)).sum();
-            cs.Vinv.row(k).head(n) = top.col(k).transpose() / d;
-            cs.Vinv.row(k).tail(n) = bottom.col(k).transpose() / d;
-        }
-    } else {
-        const Eigen::MatrixXcd Vinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(V).inverse();  // square: the whole
-        for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vinv.row(k) = Vinv.row(kept[k]);
-    }
     // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones).
     Eigen::RowVectorXd column_sums = Eigen::RowVectorXd::Zero(N);
     for (Eigen::Index k = 0; k < K_modes; ++k) column_sums += weight[k] * cs.Vinv.row(k).cwiseAbs();
@@ -198,7 +265,7 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     // with q'' = M^-1 (f - K_A q - C v).
     const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
     const Eigen::MatrixXd Rq = Kq_reaction - Mpf * MinvK, Rv = sys_.C_fp.transpose() - Mpf * MinvC;
-    cs.Rz = Rq.cast<cplx>() * cs.Vq + Rv.cast<cplx>() * cs.Vv;
+    cs.Rz = real_times(Rq, cs.Vq) + real_times(Rv, cs.Vv);
     cs.Rz_reals.resize(2 * K_modes, m_);
     for (Eigen::Index j = 0; j < K_modes; ++j)
         cs.Rz_reals.row(2 * j) = cs.Rz.col(j).real().transpose(), cs.Rz_reals.row(2 * j + 1) = -cs.Rz.col(j).imag().transpose();
@@ -210,9 +277,12 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     }
     cs.Ru = Ru;
     cs.R0 = R0 + Mpf * mass_.solve(constant_force);
-    Eigen::MatrixXcd gap_q(nc_, K_modes), gap_v(nc_, K_modes);
-    gap_q.noalias() = contact_rows_.cast<cplx>() * cs.Vq;
-    gap_v.noalias() = contact_rows_.cast<cplx>() * cs.Vv;
+    cs.state_reals.resize(2 * n, 2 * K_modes);
+    for (Eigen::Index j = 0; j < K_modes; ++j) {
+        cs.state_reals.col(2 * j) << cs.Vq.col(j).real(), cs.Vv.col(j).real();
+        cs.state_reals.col(2 * j + 1) << -cs.Vq.col(j).imag(), -cs.Vv.col(j).imag();
+    }
+    const Eigen::MatrixXcd gap_q = real_times(contact_rows_, cs.Vq), gap_v = real_times(contact_rows_, cs.Vv);
     cs.gaps.resize(2 * nc_, 2 * K_modes);
     for (Eigen::Index j = 0; j < K_modes; ++j)
         for (int c = 0; c < nc_; ++c) {
@@ -243,6 +313,7 @@ ContactState restricted(const ContactState& cs, const std::vector<Eigen::Index>&
     r.lambda.resize(K), r.Vq.resize(cs.Vq.rows(), K), r.Vv.resize(cs.Vv.rows(), K);
     r.Vinv.resize(K, cs.Vinv.cols()), r.G.resize(K, cs.G.cols()), r.g0.resize(K);
     r.Rz.resize(cs.Rz.rows(), K), r.Rz_reals.resize(2 * K, cs.Rz_reals.cols()), r.gaps.resize(cs.gaps.rows(), 2 * K);
+    r.state_reals.resize(cs.state_reals.rows(), 2 * K);
     for (Eigen::Index k = 0; k < K; ++k) {
         const Eigen::Index j = keep[k];
         r.lambda(k) = cs.lambda(j), r.g0(k) = cs.g0(j);
@@ -250,6 +321,7 @@ ContactState restricted(const ContactState& cs, const std::vector<Eigen::Index>&
         r.Vinv.row(k) = cs.Vinv.row(j), r.G.row(k) = cs.G.row(j);
         r.Rz_reals.middleRows(2 * k, 2) = cs.Rz_reals.middleRows(2 * j, 2);
         r.gaps.middleCols(2 * k, 2) = cs.gaps.middleCols(2 * j, 2);
+        r.state_reals.middleCols(2 * k, 2) = cs.state_reals.middleCols(2 * j, 2);
     }
     r.Ru = cs.Ru, r.R0 = cs.R0;
     r.omega_max = K ? r.lambda.cwiseAbs().maxCoeff() : 0.0;

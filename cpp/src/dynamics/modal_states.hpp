@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "coilspring/dynamics/dynamics.hpp"
+#include "dynamics/reachable_subspace.hpp"
 
 namespace coilspring::detail {
 
@@ -52,6 +53,8 @@ struct ContactState {
     // 2 contacts x 2 kept: gap (row 2c) and its rate (2c + 1) from the free DOFs, acting on z as
     // interleaved (re, im) reals: Re(G z) = Re G Re z - Im G Im z.
     Eigen::MatrixXd gaps;
+    // 2n x 2 kept: the state [q; v] = Re([Vq; Vv] z) as a real product on interleaved (re, im) z.
+    Eigen::MatrixXd state_reals;
     double omega_max = 0.0;                  // largest |lambda| [rad/s]
     std::map<int, StepWeights> grid_steps;   // by substeps per output interval
     double cubic_h = 0.0;                    // the caller's step the cubic weights are for
@@ -65,6 +68,8 @@ struct ContactState {
     Eigen::VectorXd lambda4;                 // |lambda|^4
     Eigen::VectorXd lambda_abs;              // |lambda|
     std::vector<Eigen::Index> static_modes;  // the modes with lambda = 0
+    std::vector<char> unforced;              // unforced_modes(*this, unforced_tolerance), made on first use
+    double unforced_tolerance = -1.0;
     bool stable = false;                     // every Re lambda <= 0
     Eigen::Index states = 0;                 // dimension of the subspace the modes span (2n: all)
 };
@@ -98,6 +103,23 @@ public:
 
 private:
     void make_signals(double rtol);
+    // Rows of V^-1 for eigenvectors V (2n x kept) of a system with C symmetric.
+    Eigen::MatrixXcd l1_orthogonal_rows(const Eigen::MatrixXcd& V) const;
+    // A contact state's kept modes (one of each conjugate pair, weight 2, and every real mode,
+    // weight 1): eigenvalues, eigenvectors V (2n x kept) of the state matrix itself, the rows of
+    // V^-1 that propagate them, and the dimension of the subspace they span.
+    struct Modes {
+        Eigen::VectorXcd lambda;
+        Eigen::MatrixXcd V, Vinv;
+        std::vector<double> weight;
+        Eigen::Index states = 0;
+    };
+    // From the undamped modes (underdamped_modes.hpp): false where that path does not apply,
+    // does not converge, or its basis fails V^-1 V = I.
+    bool undamped_path(const std::vector<char>& active, Modes& modes) const;
+    // By Eigen's EigenSolver on H: the state matrix balanced by diag(w I, I), or its restriction
+    // to the reachable subspace `reach` (then Q^T D A D^-1 Q).
+    void dense_path(const Eigen::MatrixXd& H, const ReachableSubspace* reach, double w, Modes& modes) const;
 
     const PartitionedSystem& sys_;
     const std::vector<Drive>& drives_;
@@ -106,6 +128,9 @@ private:
     const int nd_, nc_;
     Eigen::LLT<Eigen::MatrixXd> mass_;
     bool symmetric_damping_ = false;         // C = C^T: V^-1 from L1-orthogonality (build())
+    bool symmetric_ = false;                 // K and C symmetric: the undamped-mode path may apply
+    Eigen::MatrixXd K_tilde_, C_tilde_;      // with symmetric_: L^-1 K L^-T, L^-1 C L^-T (M = L L^T)
+    Eigen::MatrixXd contact_tilde_;          // with symmetric_: L^-1 a_c per contact (columns)
     Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
     Eigen::MatrixXd contact_rows_;           // contacts x free DOFs: a_free^T (the gaps' free part)
     std::vector<Signal> signals_;
