@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dynamics/exact_integrator.hpp"
+#include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
 
@@ -56,7 +57,9 @@ bool ExactIntegrator::step_clear(double h) {
         B(j) = cs.lambda4(j) * std::sqrt(std::norm(z_(j) - zp));
     }
     // Each gap's interpolation error bound, h^4 / 384 max|g''''|.
-    clear_error_.noalias() = (h * h * h * h / 384.0) * (cs.gap_abs * B);
+    clear_error_.resize(nc_);
+    small::gemv(cs.gap_abs, B.data(), clear_error_.data());
+    clear_error_ *= h * h * h * h / 384.0;
     for (int c = 0; c < nc_; ++c) {
         const HermiteGap p = hermite_gap(c, h);
         // The cubic's minimum on [0, 1]: at an end or where p' = 0.

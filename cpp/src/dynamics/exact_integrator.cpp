@@ -26,6 +26,7 @@
 #include "coilspring/common/errors.hpp"
 #include "dynamics/dynamics_internal.hpp"
 #include "dynamics/exact_integrator.hpp"
+#include "linalg/small_gemv.hpp"
 #include "dynamics/modal_states.hpp"
 #include "dynamics/phi_functions.hpp"
 
@@ -81,6 +82,11 @@ ContactState& ExactIntegrator::state_for(const std::vector<char>& active) {
     return *states_.emplace(active, std::move(cs)).first->second;
 }
 
+void ExactIntegrator::to_modes(const ContactState& cs, const Eigen::VectorXd& y, Eigen::VectorXcd& z) {
+    z.resize(cs.Vinv.rows());  // z = Vinv y as one real product on interleaved (re, im) rows
+    small::gemv(as_real_rows(cs.Vinv), y.data(), reinterpret_cast<double*>(z.data()));
+}
+
 void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
     if (leave_out_rest_ && !reach_tried_) {
         // A run's start: the modes of the subspace that the forcing and this start reach.
@@ -90,7 +96,7 @@ void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
         if (cs->states < 2 * n_) {
             modes_left_out_ = 0;
             cs_ = cs.get();
-            z_ = cs_->Vinv * y.cast<cplx>();
+            to_modes(*cs_, y, z_);
             reached_ = std::move(cs);
             return;
         }
@@ -98,14 +104,15 @@ void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
     }
     ContactState& full = state_for(active_);
     cs_ = &full;
-    z_ = full.Vinv * y.cast<cplx>();
+    to_modes(full, y, z_);
     modes_left_out_ = 0;
     if (!leave_out_rest_) return;
     // A mode is left out when no signal reaches it (relative forcing below 1e-4 rtol: even at
     // a resonance with Q = 1 / (2 zeta) = 1000 its response would stay below rtol / 10) and its
     // amplitude is below the same share of the largest one: round-off of a state at rest.
     const double tolerance = 1e-4 * options_.rtol;
-    const std::vector<char> unforced = unforced_modes(full, tolerance);
+    if (full.unforced_tolerance != tolerance) full.unforced = unforced_modes(full, tolerance), full.unforced_tolerance = tolerance;
+    const std::vector<char>& unforced = full.unforced;
     const double rest = tolerance * (z_.size() ? z_.cwiseAbs().maxCoeff() : 0.0);
     std::vector<char> out(z_.size(), 0);
     std::vector<Eigen::Index> keep;
@@ -251,7 +258,7 @@ void ExactIntegrator::apply(const StepWeights& w, const Eigen::VectorXcd& z0, co
 void ExactIntegrator::gap_values(const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
                                  Eigen::VectorXd& g) const {
     g.resize(2 * nc_);
-    g.noalias() = cs_->gaps * as_reals(z);
+    small::gemv(cs_->gaps, as_reals(z).data(), g.data());
     for (int c = 0; c < nc_; ++c) add_prescribed_part(c, motion, g(2 * c), g(2 * c + 1));
 }
 
@@ -350,7 +357,7 @@ bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new
 
 void ExactIntegrator::switch_state(double t_event) {
     Eigen::VectorXd y(2 * n_);
-    y << (cs_->Vq * z_).real(), (cs_->Vv * z_).real();
+    small::gemv(cs_->state_reals, as_reals(z_).data(), y.data());
     enter_state(y);
     motion_at(t_event, motion_);
     gap_values(z_, motion_, gaps_start_);

@@ -109,6 +109,8 @@ private:
     // Contact c's gap (and rate) at time s into the step of f, on the exact solution from z_.
     double gap_at(int c, const StepForcing& f, double s, double& rate);
     void add_prescribed_part(int c, const std::vector<MotionSample>& motion, double& g, double& rate) const;
+    // The modal coordinates z = Vinv y of the state y = [q; v] in contact state cs.
+    static void to_modes(const ContactState& cs, const Eigen::VectorXd& y, Eigen::VectorXcd& z);
     // z as interleaved (re, im) reals, the layout ContactState::gaps acts on.
     static Eigen::Map<const Eigen::VectorXd> as_reals(const Eigen::VectorXcd& z) {
         return {reinterpret_cast<const double*>(z.data()), 2 * z.size()};

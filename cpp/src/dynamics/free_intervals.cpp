@@ -23,6 +23,7 @@
 #include "coilspring/common/errors.hpp"
 #include "dynamics/exact_integrator.hpp"
 #include "linalg/blas_products.hpp"
+#include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
 namespace {
@@ -127,7 +128,8 @@ void ExactIntegrator::contact_slack(const Eigen::VectorXd& dev, const Eigen::Vec
         // Each contact's distance from zero at the start less the round-off margin: the same for
         // every bound from this start (the bisection of run_free_block asks several).
         z_abs_ = z_.cwiseAbs();
-        slack_base_.noalias() = cs.gap_abs * z_abs_;
+        slack_base_.resize(nc_);
+        small::gemv(cs.gap_abs, z_abs_.data(), slack_base_.data());
         for (int c = 0; c < nc_; ++c) {
             double side = active_[c] ? -gaps_start_(2 * c) : gaps_start_(2 * c);
             double scale = slack_base_(c) + std::abs(contacts_[c].gap0);
@@ -144,8 +146,10 @@ void ExactIntegrator::contact_slack(const Eigen::VectorXd& dev, const Eigen::Vec
         }
         slack_base_valid_ = true;
     }
-    slack.noalias() = -(cs.gap_abs * dev);
+    slack.resize(nc_);
+    small::gemv(cs.gap_abs, dev.data(), slack.data());
     for (int c = 0; c < nc_; ++c) {
+        slack(c) = -slack(c);
         for (int d = 0; d < nd_; ++d)
             if (const double a = std::abs(ap_shape_(c, d)); a != 0.0) slack(c) -= a * dev_drive(d);
         slack(c) += slack_base_(c);
