@@ -24,9 +24,10 @@ include(Catch)
 catch_discover_tests(coilspring_tests PROPERTIES ENVIRONMENT "MALLOC_ARENA_MAX=1")
 
 # The solver tests once more with the portable solve kernels forced (COILSPRING_KERNELS,
-# cpp/src/linalg/supernodal_solve.hpp), so that both kernel paths run on every machine.
+# cpp/src/linalg/supernodal_solve.hpp), so that both kernel paths run on every machine; the
+# dynamics tests too, whose small matrix-vector products follow the same choice (small_gemv.hpp).
 add_test(NAME solver_tests_with_portable_kernels
-  COMMAND coilspring_tests "[sparse],[block-lanczos],[solid],[flexible],[craig-bampton],[modal-stress]")
+  COMMAND coilspring_tests "[sparse],[block-lanczos],[solid],[flexible],[craig-bampton],[modal-stress],[dynamics],[exact]")
 set_tests_properties(solver_tests_with_portable_kernels PROPERTIES ENVIRONMENT COILSPRING_KERNELS=portable)
 
 add_test(NAME solver_tests_print_no_cholmod_warnings

@@ -21,6 +21,7 @@
 #include "coilspring/common/errors.hpp"
 #include "dynamics/exact_integrator.hpp"
 #include "linalg/blas_products.hpp"
+#include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
 namespace {
@@ -179,7 +180,7 @@ void ExactIntegrator::propagate_block(const StepWeights& w, Eigen::Index steps) 
     Block& b = block_;
     const Eigen::Index K = cs_->lambda.size(), P = b.coeff.rows();
     reserve_columns(b.forcing, 2 * K, steps);
-    if (P) blas::multiply(b.forcing.leftCols(steps), as_real_rows(w.forcing), b.coeff.leftCols(steps));
+    if (P) small::gemm(b.forcing.leftCols(steps), as_real_rows(w.forcing), b.coeff.leftCols(steps));
     else b.forcing.setZero();
     reserve_columns(b.z, K, steps);
     // On interleaved (re, im) reals: std::complex's product checks for NaNs and does not vectorise.
@@ -202,7 +203,7 @@ void ExactIntegrator::block_gaps(Eigen::Index steps) {
     Block& b = block_;
     const Eigen::Index nw = static_cast<Eigen::Index>(b.watched.size());
     reserve_columns(b.gaps, 2 * nw, steps);
-    if (nw) blas::multiply(b.gaps.leftCols(steps), b.watched_rows, as_real_rows(b.z.leftCols(steps)));
+    if (nw) small::gemm(b.gaps.leftCols(steps), b.watched_rows, as_real_rows(b.z.leftCols(steps)));
     for (Eigen::Index s = 0; s < steps; ++s) {
         double* g = b.gaps.col(s).data();
         for (Eigen::Index i = 0; i < nw; ++i) {

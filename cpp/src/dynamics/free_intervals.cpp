@@ -22,7 +22,6 @@
 
 #include "coilspring/common/errors.hpp"
 #include "dynamics/exact_integrator.hpp"
-#include "linalg/blas_products.hpp"
 #include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
@@ -81,8 +80,8 @@ void ExactIntegrator::bound_intervals(const Eigen::MatrixXd& coeff, const Eigen:
         }
     reserve_columns(forcing0_, 2 * K, steps), reserve_columns(variations_, K, steps);
     if (ns) {
-        blas::multiply(forcing0_.leftCols(steps), as_real_rows(cs.G), coeff.topLeftCorner(ns, steps));
-        blas::multiply(variations_.leftCols(steps), cs.G_abs, spreads_.leftCols(steps));
+        small::gemm(forcing0_.leftCols(steps), as_real_rows(cs.G), coeff.topLeftCorner(ns, steps));
+        small::gemm(variations_.leftCols(steps), cs.G_abs, spreads_.leftCols(steps));
     } else {
         forcing0_.setZero(), variations_.setZero();
     }

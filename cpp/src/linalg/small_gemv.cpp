@@ -78,4 +78,9 @@ void gemv(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y
     gemv_portable(A.data(), A.rows(), A.cols(), A.outerStride(), x, y);
 }
 
+void gemm(Eigen::Ref<Eigen::MatrixXd> C, const Eigen::Ref<const Eigen::MatrixXd>& A,
+          const Eigen::Ref<const Eigen::MatrixXd>& B) {
+    for (Eigen::Index j = 0; j < B.cols(); ++j) gemv(A, B.col(j).data(), C.col(j).data());
+}
+
 }  // namespace coilspring::small

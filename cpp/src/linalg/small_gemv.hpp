@@ -18,4 +18,10 @@ inline void gemv(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<co
     gemv(A, x.data(), y.data());
 }
 
+// C = A B column by column (each column one gemv): the block steps' products, where B has
+// few columns and a BLAS call's set-up (packing, zeroing C) costs as much as the product.
+// B's and C's columns must be contiguous (inner stride 1); C must not overlap A or B.
+void gemm(Eigen::Ref<Eigen::MatrixXd> C, const Eigen::Ref<const Eigen::MatrixXd>& A,
+          const Eigen::Ref<const Eigen::MatrixXd>& B);
+
 }  // namespace coilspring::small

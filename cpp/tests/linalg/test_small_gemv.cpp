@@ -43,3 +43,21 @@ TEST_CASE("small gemv equals Eigen's product to the round-off of the sum", "[lin
     supernodal::select_kernel_isa(initial);
     WARN("small gemv variants compared with Eigen's product on this CPU: " << variants);
 }
+
+TEST_CASE("small gemm equals Eigen's product column by column", "[linalg][gemv]") {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int cols : {0, 1, 7, 40}) {
+        const Eigen::MatrixXd A = Eigen::MatrixXd::NullaryExpr(36, 18, [&] { return u(rng); });
+        // B a corner of a larger matrix (its columns contiguous, outer stride 20), as the blocks use it.
+        const Eigen::MatrixXd big = Eigen::MatrixXd::NullaryExpr(20, cols + 2, [&] { return u(rng); });
+        const auto B = big.topLeftCorner(18, cols);
+        Eigen::MatrixXd C = Eigen::MatrixXd::Constant(36, cols + 3, std::nan(""));
+        coilspring::small::gemm(C.leftCols(cols), A, B);
+        const Eigen::MatrixXd expected = A * B;
+        const Eigen::MatrixXd bound = 2.0 * 19 * std::numeric_limits<double>::epsilon() * (A.cwiseAbs() * B.cwiseAbs());
+        INFO("columns " << cols);
+        CHECK(((C.leftCols(cols) - expected).cwiseAbs().array() <= bound.array()).all());
+        CHECK(C.rightCols(3).array().isNaN().all());  // nothing written past the product
+    }
+}
