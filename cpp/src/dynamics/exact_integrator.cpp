@@ -191,8 +191,8 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
         const Eigen::Map<const Eigen::MatrixXd> C(f.coeff.data(), ns, kNodes);  // (sig, i)
         // G c_i on interleaved reals, (G_re + i G_im) C = G_re C + i G_im C: one real product.
         step_modal_.resize(K, kNodes);
-        Eigen::Map<Eigen::MatrixXd>(reinterpret_cast<double*>(step_modal_.data()), 2 * K, kNodes).noalias() =
-            as_real_rows(cs.G) * C;
+        small::gemm(Eigen::Map<Eigen::MatrixXd>(reinterpret_cast<double*>(step_modal_.data()), 2 * K, kNodes),
+                    as_real_rows(cs.G), C);
         step_modal_serial_ = f.serial, step_modal_cs_ = cs_;
     }
     z.resize(K);

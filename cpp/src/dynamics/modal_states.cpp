@@ -11,6 +11,7 @@
 #include "dynamics/phi_functions.hpp"
 #include "dynamics/reachable_subspace.hpp"
 #include "dynamics/underdamped_modes.hpp"
+#include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
 namespace {
@@ -30,11 +31,18 @@ constexpr double kInvariance = 1e-9;
 constexpr double kResidual = 1e-14;
 constexpr double kBiorthogonality = 1e-6;
 
+// A B for real matrices through the small-product kernel (small_gemv.hpp).
+Eigen::MatrixXd times(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+    Eigen::MatrixXd out(A.rows(), B.cols());
+    small::gemm(out, A, B);
+    return out;
+}
+
 // A X for real A and complex X by two real products (a cast complex A would be multiplied as complex).
 Eigen::MatrixXcd real_times(const Eigen::MatrixXd& A, const Eigen::MatrixXcd& X) {
     Eigen::MatrixXcd out(A.rows(), X.cols());
-    out.real() = A * X.real();
-    out.imag() = A * X.imag();
+    out.real() = times(A, X.real());
+    out.imag() = times(A, X.imag());
     return out;
 }
 }  // namespace
@@ -106,7 +114,7 @@ namespace {
 bool biorthogonal(const Eigen::MatrixXcd& Vinv, const Eigen::MatrixXcd& V) {
     // With A = Vinv, B = V: A B = (ArBr - AiBi) + i (ArBi + AiBr), A conj(B) = (ArBr + AiBi) + i (AiBr - ArBi).
     const Eigen::MatrixXd Ar = Vinv.real(), Ai = Vinv.imag(), Br = V.real(), Bi = V.imag();
-    const Eigen::MatrixXd rr = Ar * Br, ii = Ai * Bi, ri = Ar * Bi, ir = Ai * Br;
+    const Eigen::MatrixXd rr = times(Ar, Br), ii = times(Ai, Bi), ri = times(Ar, Bi), ir = times(Ai, Br);
     const Eigen::Index K = V.cols();
     const double same = ((rr - ii - Eigen::MatrixXd::Identity(K, K)).cwiseAbs() + (ri + ir).cwiseAbs()).maxCoeff();
     const double other = ((rr + ii).cwiseAbs() + (ir - ri).cwiseAbs()).maxCoeff();

@@ -19,6 +19,8 @@
 #include <numeric>
 #include <vector>
 
+#include "linalg/small_gemv.hpp"
+
 namespace coilspring::detail {
 namespace {
 using cplx = std::complex<double>;
@@ -164,8 +166,8 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
                 Xr(j, k) = xn.real(), Xi(j, k) = xn.imag();
             }
         }
-        Wr.noalias() = D * Xr;
-        Wi.noalias() = D * Xi;
+        small::gemm(Wr, D, Xr);
+        small::gemm(Wi, D, Xi);
         // lambda from x^T Q(lambda) x = 0: a lambda^2 + b lambda + c.
         for (Eigen::Index k = 0; k < n; ++k) {
             if (clusters.of[k] >= 0) continue;
@@ -178,7 +180,7 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
         }
         for (const auto& members : clusters.members) {
             if (!ritz_step(members, w2, Xr, Xi, Wr, Wi, lambda)) return false;
-            for (int k : members) Wr.col(k).noalias() = D * Xr.col(k), Wi.col(k).noalias() = D * Xi.col(k);
+            for (int k : members) small::gemv(D, Xr.col(k).data(), Wr.col(k).data()), small::gemv(D, Xi.col(k).data(), Wi.col(k).data());
         }
         // Residual row by row against the size of its terms (squared: no library abs).
         double worst = 0.0;
