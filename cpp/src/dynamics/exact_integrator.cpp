@@ -113,11 +113,11 @@ void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
     const double tolerance = 1e-4 * options_.rtol;
     if (full.unforced_tolerance != tolerance) full.unforced = unforced_modes(full, tolerance), full.unforced_tolerance = tolerance;
     const std::vector<char>& unforced = full.unforced;
-    const double rest = tolerance * (z_.size() ? z_.cwiseAbs().maxCoeff() : 0.0);
+    const double rest = tolerance * (z_.size() ? std::sqrt(z_.cwiseAbs2().maxCoeff()) : 0.0);
     std::vector<char> out(z_.size(), 0);
     std::vector<Eigen::Index> keep;
     for (Eigen::Index j = 0; j < z_.size(); ++j) {
-        out[j] = unforced[j] && std::abs(z_(j)) <= rest;
+        out[j] = unforced[j] && std::norm(z_(j)) <= rest * rest;
         if (!out[j]) keep.push_back(j);
     }
     if (keep.empty() || keep.size() == static_cast<std::size_t>(z_.size())) return;

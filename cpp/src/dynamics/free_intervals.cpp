@@ -126,7 +126,7 @@ void ExactIntegrator::contact_slack(const Eigen::VectorXd& dev, const Eigen::Vec
     if (!slack_base_valid_) {
         // Each contact's distance from zero at the start less the round-off margin: the same for
         // every bound from this start (the bisection of run_free_block asks several).
-        z_abs_ = z_.cwiseAbs();
+        z_abs_ = z_.cwiseAbs2().cwiseSqrt();  // sqrt(re^2 + im^2): no library hypot per mode
         slack_base_.resize(nc_);
         small::gemv(cs.gap_abs, z_abs_.data(), slack_base_.data());
         for (int c = 0; c < nc_; ++c) {
