@@ -111,7 +111,8 @@ void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
     // a resonance with Q = 1 / (2 zeta) = 1000 its response would stay below rtol / 10) and its
     // amplitude is below the same share of the largest one: round-off of a state at rest.
     const double tolerance = 1e-4 * options_.rtol;
-    if (full.unforced_tolerance != tolerance) full.unforced = unforced_modes(full, tolerance), full.unforced_tolerance = tolerance;
+    if (full.unforced_tolerance != tolerance)
+        full.unforced = unforced_modes(full, tolerance), full.unforced_tolerance = tolerance;
     const std::vector<char>& unforced = full.unforced;
     const double rest = tolerance * (z_.size() ? std::sqrt(z_.cwiseAbs2().maxCoeff()) : 0.0);
     std::vector<char> out(z_.size(), 0);

@@ -245,7 +245,8 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
         reduced = reachable_subspace(A, S, N / 2, kInvariance, reach);
     }
     Modes modes;
-    if (reduced || !symmetric_ || !undamped_path(active, modes)) dense_path(reduced ? reach.H : A, reduced ? &reach : nullptr, w, modes);
+    if (reduced || !symmetric_ || !undamped_path(active, modes))
+        dense_path(reduced ? reach.H : A, reduced ? &reach : nullptr, w, modes);
     cs.states = modes.states;
     const Eigen::VectorXcd& lambda = modes.lambda;
     const Eigen::MatrixXcd& V = modes.V;
@@ -253,7 +254,8 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     const Eigen::Index K_modes = lambda.size();
     cs.lambda = lambda;
     cs.Vq.resize(n, K_modes), cs.Vv.resize(n, K_modes);
-    for (Eigen::Index k = 0; k < K_modes; ++k) cs.Vq.col(k) = weight[k] * V.col(k).head(n), cs.Vv.col(k) = weight[k] * V.col(k).tail(n);
+    for (Eigen::Index k = 0; k < K_modes; ++k)
+        cs.Vq.col(k) = weight[k] * V.col(k).head(n), cs.Vv.col(k) = weight[k] * V.col(k).tail(n);
     cs.Vinv = std::move(modes.Vinv);
     cs.omega_max = cs.lambda.cwiseAbs().maxCoeff();
     // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones).

@@ -180,7 +180,10 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
         }
         for (const auto& members : clusters.members) {
             if (!ritz_step(members, w2, Xr, Xi, Wr, Wi, lambda)) return false;
-            for (int k : members) small::gemv(D, Xr.col(k).data(), Wr.col(k).data()), small::gemv(D, Xi.col(k).data(), Wi.col(k).data());
+            for (int k : members) {
+                small::gemv(D, Xr.col(k).data(), Wr.col(k).data());
+                small::gemv(D, Xi.col(k).data(), Wi.col(k).data());
+            }
         }
         // Residual row by row against the size of its terms (squared: no library abs).
         double worst = 0.0;
