@@ -26,9 +26,9 @@
 #include "coilspring/common/errors.hpp"
 #include "dynamics/dynamics_internal.hpp"
 #include "dynamics/exact_integrator.hpp"
-#include "linalg/small_gemv.hpp"
 #include "dynamics/modal_states.hpp"
 #include "dynamics/phi_functions.hpp"
+#include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
 namespace {

@@ -32,7 +32,7 @@ constexpr double kResidual = 1e-14;
 constexpr double kBiorthogonality = 1e-6;
 
 // A B for real matrices through the small-product kernel (small_gemv.hpp).
-Eigen::MatrixXd times(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+Eigen::MatrixXd times(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {
     Eigen::MatrixXd out(A.rows(), B.cols());
     small::gemm(out, A, B);
     return out;
@@ -217,11 +217,15 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     const Eigen::MatrixXd MinvK = mass_.solve(K), MinvC = mass_.solve(sys_.C_ff);
     // Balanced as D A D^-1 with D = diag(w I, I), w^2 ~ the largest stiffness/mass ratio: the
     // QR iteration converges reliably (unbalanced, stiff contacts put 1e9 against 1).
+    // Made only where it is decomposed (reachable subspace, dense path), not on the undamped path.
     const double w = std::sqrt(std::max(MinvK.diagonal().cwiseAbs().maxCoeff(), 1e-300));
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
-    A.topRightCorner(n, n).setIdentity() *= w;
-    A.bottomLeftCorner(n, n) = -MinvK / w;
-    A.bottomRightCorner(n, n) = -MinvC;
+    const auto balanced_state_matrix = [&] {
+        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
+        A.topRightCorner(n, n).setIdentity() *= w;
+        A.bottomLeftCorner(n, n) = -MinvK / w;
+        A.bottomRightCorner(n, n) = -MinvC;
+        return A;
+    };
     // The forcing of the velocity equations per signal and the constant one: M^-1 f.
     const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
     Eigen::MatrixXd accelerations(n, ns + 1);
@@ -242,11 +246,11 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
         Eigen::MatrixXd S = Eigen::MatrixXd::Zero(N, ns + 2);
         S.bottomLeftCorner(n, ns + 1) = accelerations;
         S.col(ns + 1).head(n) = w * start->head(n), S.col(ns + 1).tail(n) = start->tail(n);
-        reduced = reachable_subspace(A, S, N / 2, kInvariance, reach);
+        reduced = reachable_subspace(balanced_state_matrix(), S, N / 2, kInvariance, reach);
     }
     Modes modes;
-    if (reduced || !symmetric_ || !undamped_path(active, modes))
-        dense_path(reduced ? reach.H : A, reduced ? &reach : nullptr, w, modes);
+    if (reduced) dense_path(reach.H, &reach, w, modes);
+    else if (!symmetric_ || !undamped_path(active, modes)) dense_path(balanced_state_matrix(), nullptr, w, modes);
     cs.states = modes.states;
     const Eigen::VectorXcd& lambda = modes.lambda;
     const Eigen::MatrixXcd& V = modes.V;
@@ -275,10 +279,6 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     // with q'' = M^-1 (f - K_A q - C v).
     const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
     const Eigen::MatrixXd Rq = Kq_reaction - Mpf * MinvK, Rv = sys_.C_fp.transpose() - Mpf * MinvC;
-    cs.Rz = real_times(Rq, cs.Vq) + real_times(Rv, cs.Vv);
-    cs.Rz_reals.resize(2 * K_modes, m_);
-    for (Eigen::Index j = 0; j < K_modes; ++j)
-        cs.Rz_reals.row(2 * j) = cs.Rz.col(j).real().transpose(), cs.Rz_reals.row(2 * j + 1) = -cs.Rz.col(j).imag().transpose();
     for (int d = 0; d < nd_; ++d) {
         const Eigen::VectorXd& shape = drives_[d].shape;
         Ru.col(3 * d) += sys_.K_pp * shape + Mpf * mass_.solve(Eigen::VectorXd(-(sys_.K_fp * shape) + contact_drive.col(d)));
@@ -287,18 +287,18 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     }
     cs.Ru = Ru;
     cs.R0 = R0 + Mpf * mass_.solve(constant_force);
+    // Everything read from the modes acts on z as interleaved (re, im) reals, Re(X z) =
+    // [Re X, -Im X] z: the state, and from its rows the reactions and the gaps.
     cs.state_reals.resize(2 * n, 2 * K_modes);
     for (Eigen::Index j = 0; j < K_modes; ++j) {
         cs.state_reals.col(2 * j) << cs.Vq.col(j).real(), cs.Vv.col(j).real();
         cs.state_reals.col(2 * j + 1) << -cs.Vq.col(j).imag(), -cs.Vv.col(j).imag();
     }
-    const Eigen::MatrixXcd gap_q = real_times(contact_rows_, cs.Vq), gap_v = real_times(contact_rows_, cs.Vv);
+    const auto q_rows = cs.state_reals.topRows(n), v_rows = cs.state_reals.bottomRows(n);
+    cs.Rz_reals = (times(Rq, q_rows) + times(Rv, v_rows)).transpose();
+    const Eigen::MatrixXd gap_q = times(contact_rows_, q_rows), gap_v = times(contact_rows_, v_rows);
     cs.gaps.resize(2 * nc_, 2 * K_modes);
-    for (Eigen::Index j = 0; j < K_modes; ++j)
-        for (int c = 0; c < nc_; ++c) {
-            cs.gaps(2 * c, 2 * j) = gap_q(c, j).real(), cs.gaps(2 * c, 2 * j + 1) = -gap_q(c, j).imag();
-            cs.gaps(2 * c + 1, 2 * j) = gap_v(c, j).real(), cs.gaps(2 * c + 1, 2 * j + 1) = -gap_v(c, j).imag();
-        }
+    for (int c = 0; c < nc_; ++c) cs.gaps.row(2 * c) = gap_q.row(c), cs.gaps.row(2 * c + 1) = gap_v.row(c);
     return cs;
 }
 
@@ -322,12 +322,12 @@ ContactState restricted(const ContactState& cs, const std::vector<Eigen::Index>&
     ContactState r;
     r.lambda.resize(K), r.Vq.resize(cs.Vq.rows(), K), r.Vv.resize(cs.Vv.rows(), K);
     r.Vinv.resize(K, cs.Vinv.cols()), r.G.resize(K, cs.G.cols()), r.g0.resize(K);
-    r.Rz.resize(cs.Rz.rows(), K), r.Rz_reals.resize(2 * K, cs.Rz_reals.cols()), r.gaps.resize(cs.gaps.rows(), 2 * K);
+    r.Rz_reals.resize(2 * K, cs.Rz_reals.cols()), r.gaps.resize(cs.gaps.rows(), 2 * K);
     r.state_reals.resize(cs.state_reals.rows(), 2 * K);
     for (Eigen::Index k = 0; k < K; ++k) {
         const Eigen::Index j = keep[k];
         r.lambda(k) = cs.lambda(j), r.g0(k) = cs.g0(j);
-        r.Vq.col(k) = cs.Vq.col(j), r.Vv.col(k) = cs.Vv.col(j), r.Rz.col(k) = cs.Rz.col(j);
+        r.Vq.col(k) = cs.Vq.col(j), r.Vv.col(k) = cs.Vv.col(j);
         r.Vinv.row(k) = cs.Vinv.row(j), r.G.row(k) = cs.G.row(j);
         r.Rz_reals.middleRows(2 * k, 2) = cs.Rz_reals.middleRows(2 * j, 2);
         r.gaps.middleCols(2 * k, 2) = cs.gaps.middleCols(2 * j, 2);

@@ -46,8 +46,7 @@ struct ContactState {
     Eigen::MatrixXcd Vinv;                   // kept x 2n: z = Vinv [q; v]
     Eigen::MatrixXcd G;                      // kept x signals
     Eigen::VectorXcd g0;                     // kept: constant forcing
-    Eigen::MatrixXcd Rz;                     // m x kept: reactions from the modes
-    Eigen::MatrixXd Rz_reals;                // 2 kept x m: Re(Rz z) = Rz_reals^T z as interleaved (re, im)
+    Eigen::MatrixXd Rz_reals;                // 2 kept x m: the reactions from the modes, Rz_reals^T z on interleaved (re, im) z
     Eigen::MatrixXd Ru;                      // m x 3 drives: from s_d, s_d', s_d''
     Eigen::VectorXd R0;                      // m: constant
     // 2 contacts x 2 kept: gap (row 2c) and its rate (2c + 1) from the free DOFs, acting on z as

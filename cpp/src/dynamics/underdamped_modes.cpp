@@ -51,21 +51,15 @@ Clusters find_clusters(const Eigen::MatrixXd& D, const Eigen::VectorXd& w2, cons
             if (std::norm(l * D(j, k)) > kCoupling * kCoupling * std::norm(l * l + l * D(j, j) + w2(j)))
                 parent[root(j)] = root(k);
         }
+    std::vector<std::vector<int>> by_root(n);
+    for (int j = 0; j < n; ++j) by_root[root(j)].push_back(j);
     Clusters c;
     c.of.assign(n, -1);
-    std::vector<int> index(n, -1);
-    for (int j = 0; j < n; ++j) {
-        const int r = root(j);
-        if (index[r] < 0) index[r] = static_cast<int>(c.members.size()), c.members.emplace_back();
-        c.members[index[r]].push_back(j);
-    }
-    std::vector<std::vector<int>> groups;
-    for (auto& m : c.members)
-        if (m.size() > 1) {
-            for (int j : m) c.of[j] = static_cast<int>(groups.size());
-            groups.push_back(m);
+    for (auto& group : by_root)
+        if (group.size() > 1) {
+            for (int j : group) c.of[j] = static_cast<int>(c.members.size());
+            c.members.push_back(std::move(group));
         }
-    c.members = std::move(groups);
     return c;
 }
 
