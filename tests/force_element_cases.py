@@ -44,10 +44,13 @@ def reference(model, t, x, preload, **kw):
     return model.simulate(SampledMotion(t, x - preload), sample_rate=fs, rtol=1e-10, method="exact", **kw)
 
 
-def contact_window(t, r, after=0.01):
-    """Samples to compare with coil contact: through the first 10 ms of contact events. The
-    rattling chain is sensitive to round-off: two exact integrations that locate the same events
-    to 1e-12 h drift apart ~100x per 15 ms of impacts (docs/fmu.md, "Limits")."""
+def contact_window(t, r, after=0.004):
+    """Samples to compare with coil contact: through the first 4 ms of contact events (about 380
+    events in the 0.8 + 0.25 travel sweeps). The rattling chain is sensitive to round-off
+    (docs/fmu.md, "Limits"): simulate() alone, run with the AVX2 + FMA kernels and with the
+    portable ones (COILSPRING_KERNELS=portable: only the rounding differs), differs by 4e-7 of the
+    peak force 5.5 ms into contact and by 1e-4 after 20 ms, so no comparison of two integrations
+    can promise 1e-6 beyond that."""
     if not r.events:
         return len(t)
     t_end = r.events[0].time + after

@@ -116,7 +116,7 @@ def test_sweep_through_fmpy_equals_simulate(models, fmus, name, version):
     The beam: its Craig-Bampton reduction (the one its simulate() integrates), all 12 seat DOFs
     as inputs, the top seat moved axially."""
     preload, amp, duration = ((0.8 * TRAVEL, 0.25 * TRAVEL, 0.15) if name == "chain" else (0.0, 1e-3, 0.25))
-    # With contact only the contact window is compared: the record ends 5 ms after it.
+    # With contact only the contact window is compared (the first 4 ms of contact events).
     t, x, v = sampled_sweep(FS, duration, amp, record=0.05 if name == "chain" else None)
     r = reference(models[name], t, x, preload)
     w = contact_window(t, r)   # the whole record without contact

@@ -63,7 +63,7 @@ def _element_forces(element, x, v, h, top):
 def test_chain_with_contact_equals_simulate_on_the_same_sampled_input():
     model = chain(contact=True)
     preload = 0.8 * TRAVEL
-    # Compared through the contact window (first event ~35 ms, + 10 ms): 60 ms are recorded.
+    # Compared through the contact window (first event ~35 ms, + 4 ms): 60 ms are recorded.
     t, x, v = sampled_sweep(2000.0, 0.2, 0.25 * TRAVEL, record=0.06)
     element = ReducedModelFile.from_chain(model).element()
     element.set_preload_deflection(preload)

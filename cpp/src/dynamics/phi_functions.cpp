@@ -4,6 +4,15 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "linalg/supernodal_solve.hpp"
+
+// The AVX2 variant needs GCC's target attribute (as linalg/small_gemv.cpp).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define COILSPRING_HAVE_AVX2_PHI 1
+#else
+#define COILSPRING_HAVE_AVX2_PHI 0
+#endif
+
 namespace coilspring::detail {
 
 void phi_functions(std::complex<double> z, int K, std::complex<double>* phi) {
@@ -47,10 +56,11 @@ const InverseFactorials& inverse_factorials() {
     static const InverseFactorials f;
     return f;
 }
-}  // namespace
 
-bool phi_functions_small(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im) {
-    if (K < 0 || K > 12) throw std::invalid_argument("phi_functions_small: K must be in 0..12");
+// The body of phi_functions_small, inlined into a baseline and an AVX2 + FMA variant: its loops
+// over the modes then vectorise 2 or 4 wide.
+__attribute__((always_inline)) inline bool phi_small(const std::complex<double>* lambda, long count, double s, int K,
+                                                     double* re, double* im) {
     double largest = 0.0;
     for (long j = 0; j < count; ++j) {
         const double xr = lambda[j].real() * s, xi = lambda[j].imag() * s;
@@ -99,6 +109,27 @@ bool phi_functions_small(const std::complex<double>* lambda, long count, double 
         }
     }
     return true;
+}
+
+bool phi_small_portable(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im) {
+    return phi_small(lambda, count, s, K, re, im);
+}
+
+#if COILSPRING_HAVE_AVX2_PHI
+__attribute__((target("avx2,fma"))) bool phi_small_avx2(const std::complex<double>* lambda, long count, double s, int K,
+                                                         double* re, double* im) {
+    return phi_small(lambda, count, s, K, re, im);
+}
+#endif
+
+}  // namespace
+
+bool phi_functions_small(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im) {
+    if (K < 0 || K > 12) throw std::invalid_argument("phi_functions_small: K must be in 0..12");
+#if COILSPRING_HAVE_AVX2_PHI
+    if (supernodal::kernel_isa() != supernodal::KernelIsa::portable) return phi_small_avx2(lambda, count, s, K, re, im);
+#endif
+    return phi_small_portable(lambda, count, s, K, re, im);
 }
 
 }  // namespace coilspring::detail
