@@ -36,25 +36,38 @@ bool ExactIntegrator::step_clear(double h) {
     // |z''''(t)| <= |lambda|^4 |z(0) - z_p(0)|: the free vibration that the step starts with.
     // The forcing's derivatives at the start, column q of F = d^q f / dt^q (interleaved reals,
     // 2K x 4), are column sums over the signals: signal s of order o adds G.col(s) times its
-    // drive's derivative q + o. Drives at rest at zero add nothing.
+    // drive's derivative q + o. So F = g0 e_0^T + G D with D(s, q) that derivative.
     Eigen::MatrixXd& F = clear_forcing_;
-    F.setZero(2 * K, 4);
-    F.col(0) = as_reals(cs.g0);
-    const Eigen::Map<const Eigen::MatrixXd> G = as_real_rows(cs.G);
+    const Eigen::Index R = 2 * K;
+    F.resize(R, 4);
+    Eigen::MatrixXd& D = clear_derivatives_;
+    D.setZero(ns, 4);
     for (Eigen::Index sig = 0; sig < ns; ++sig) {
         const int d = signals_[sig].drive, o = signals_[sig].order;
         const double dq[4] = {cubic_(0, d), cubic_(1, d) / h, 2.0 * cubic_(2, d) / (h * h),
                               6.0 * cubic_(3, d) / (h * h * h)};
-        if (dq[0] == 0.0 && dq[1] == 0.0 && dq[2] == 0.0 && dq[3] == 0.0) continue;
-        for (int q = 0; q + o < 4; ++q) F.col(q) += G.col(sig) * dq[q + o];
+        for (int q = 0; q + o < 4; ++q) D(sig, q) = dq[q + o];
     }
+    const Eigen::Map<const Eigen::MatrixXd> G = as_real_rows(cs.G);
+    F.col(0) = as_reals(cs.g0);
+    small::gemv_add(G, D.col(0).data(), F.col(0).data());
+    for (int q = 1; q < 4; ++q) small::gemv(G, D.col(q).data(), F.col(q).data());
     Eigen::VectorXd& B = u_;   // free here: the per-mode bound of |z''''|
     B.resize(K);
-    const auto* f = reinterpret_cast<const std::complex<double>*>(F.data());
+    // zp = -il (f + il (f' + il (f'' + il f'''))) with il = 1 / lambda, in real arithmetic on
+    // the interleaved (re, im) columns (std::complex's products check for NaN at every step).
+    const double* f = F.data();
+    const double* il = reinterpret_cast<const double*>(cs.inv_lambda.data());
+    const double* z = reinterpret_cast<const double*>(z_.data());
     for (Eigen::Index j = 0; j < K; ++j) {
-        const std::complex<double> il = cs.inv_lambda(j);
-        const std::complex<double> zp = -il * (f[j] + il * (f[K + j] + il * (f[2 * K + j] + il * f[3 * K + j])));
-        B(j) = cs.lambda4(j) * std::sqrt(std::norm(z_(j) - zp));
+        const double lr = il[2 * j], li = il[2 * j + 1];
+        double ar = f[3 * R + 2 * j], ai = f[3 * R + 2 * j + 1];
+        for (int q = 2; q >= 0; --q) {
+            const double tr = lr * ar - li * ai, ti = lr * ai + li * ar;
+            ar = f[q * R + 2 * j] + tr, ai = f[q * R + 2 * j + 1] + ti;
+        }
+        const double dr = z[2 * j] + (lr * ar - li * ai), di = z[2 * j + 1] + (lr * ai + li * ar);  // z - zp
+        B(j) = cs.lambda4(j) * std::sqrt(dr * dr + di * di);
     }
     // Each gap's interpolation error bound, h^4 / 384 max|g''''|.
     clear_error_.resize(nc_);
@@ -62,6 +75,9 @@ bool ExactIntegrator::step_clear(double h) {
     clear_error_ *= h * h * h * h / 384.0;
     for (int c = 0; c < nc_; ++c) {
         const HermiteGap p = hermite_gap(c, h);
+        const double margin = clear_error_(c) + 1e-12 * (std::abs(p.g0) + std::abs(p.g1) + std::abs(p.d0) + std::abs(p.d1));
+        // The cheap lower bound first: most contacts are far from their other side and pass on it.
+        if (p.lower_bound() > margin) continue;
         // The cubic's minimum on [0, 1]: at an end or where p' = 0.
         double low = std::min(p.g0, p.g1);
         const double A = 6.0 * p.g0 + 3.0 * p.d0 - 6.0 * p.g1 + 3.0 * p.d1,
@@ -78,29 +94,21 @@ bool ExactIntegrator::step_clear(double h) {
         } else if (Bq != 0.0) {
             consider(-C / Bq);
         }
-        const double scale = std::abs(p.g0) + std::abs(p.g1) + std::abs(p.d0) + std::abs(p.d1);
-        if (!(low > clear_error_(c) + 1e-12 * scale)) return false;
+        if (!(low > margin)) return false;
     }
     return true;
 }
 
-// z1 = e^{lambda h} z_ + constant + data . (x_a, v_a, x_b, v_b) per drive (drives at rest at zero
-// add nothing), by hand: data is complex, the Hermite data real.
+// z1 = e^{lambda h} z_ + constant + data . (x_a, v_a, x_b, v_b) per drive: the data part as one
+// real product on data's interleaved (re, im) rows (a drive at rest at zero adds zeros).
 void ExactIntegrator::propagate_cubic(const CubicWeights& w, const std::vector<MotionSample>& a,
-                                      const std::vector<MotionSample>& b, Eigen::VectorXcd& z1) const {
-    const Eigen::Index K = z_.size();
-    z1.resize(K);
+                                      const std::vector<MotionSample>& b, Eigen::VectorXcd& z1) {
+    z1.resize(z_.size());
     z1 = w.decay.cwiseProduct(z_) + w.constant;
-    double* out = reinterpret_cast<double*>(z1.data());
-    const double* W = reinterpret_cast<const double*>(w.data.data());
-    for (int d = 0; d < nd_; ++d) {
-        const double u[4] = {a[d].value, a[d].velocity, b[d].value, b[d].velocity};
-        if (u[0] == 0.0 && u[1] == 0.0 && u[2] == 0.0 && u[3] == 0.0) continue;
-        for (int k = 0; k < 4; ++k) {
-            const double* col = W + 2 * K * (4 * d + k);
-            for (Eigen::Index j = 0; j < 2 * K; ++j) out[j] += col[j] * u[k];
-        }
-    }
+    Eigen::VectorXd& u = cubic_data_;
+    u.resize(4 * nd_);
+    for (int d = 0; d < nd_; ++d) u.segment<4>(4 * d) << a[d].value, a[d].velocity, b[d].value, b[d].velocity;
+    small::gemv_add(as_real_rows(w.data), u.data(), reinterpret_cast<double*>(z1.data()));
 }
 
 void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
@@ -187,6 +195,7 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
         double worst = 0.0;
         motion_changed();
         cubic_drives_ = true;
+        substep_end_known_ = true;
         try {
             advance(t0 + h * sigma_a, i + 1 == substeps ? t0 + h : t0 + h * sigma_b, false, 0, worst);
         } catch (...) {

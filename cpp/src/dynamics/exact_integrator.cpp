@@ -21,6 +21,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "coilspring/dynamics/dynamics.hpp"
 #include "coilspring/common/errors.hpp"
@@ -240,19 +241,13 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
     for (Eigen::Index j = 0; j < K; ++j) z(j) = cplx(ar[j], ai[j]);
 }
 
-// z1 = e^{lambda h} z0 + forcing . coeff + constant, by hand: forcing is complex, coeff real.
+// z1 = e^{lambda h} z0 + forcing . coeff + constant: forcing is complex and coeff real, so the
+// forcing part is one real product on forcing's interleaved (re, im) rows.
 void ExactIntegrator::apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
                             Eigen::VectorXcd& z1) {
-    const Eigen::Index K = z0.size(), P = coeff.size();
-    z1.resize(K);
+    z1.resize(z0.size());
     z1 = w.decay.cwiseProduct(z0) + w.constant;
-    double* out = reinterpret_cast<double*>(z1.data());
-    const double* W = reinterpret_cast<const double*>(w.forcing.data());
-    for (Eigen::Index p = 0; p < P; ++p) {
-        const double c = coeff(p);
-        const double* col = W + 2 * K * p;
-        for (Eigen::Index j = 0; j < 2 * K; ++j) out[j] += col[j] * c;
-    }
+    small::gemv_add(as_real_rows(w.forcing), coeff.data(), reinterpret_cast<double*>(z1.data()));
 }
 
 // Gap and gap rate of every contact (g(2c), g(2c + 1)) for modal state z.
@@ -260,7 +255,16 @@ void ExactIntegrator::gap_values(const Eigen::VectorXcd& z, const std::vector<Mo
                                  Eigen::VectorXd& g) const {
     g.resize(2 * nc_);
     small::gemv(cs_->gaps, as_reals(z).data(), g.data());
-    for (int c = 0; c < nc_; ++c) add_prescribed_part(c, motion, g(2 * c), g(2 * c + 1));
+    // add_prescribed_part() for every contact, drive by drive over contiguous columns (the
+    // same sums in the same order); a drive at rest at zero adds nothing.
+    double* out = g.data();
+    for (int c = 0; c < nc_; ++c) out[2 * c] += gap0_[c];
+    for (int d = 0; d < nd_; ++d) {
+        const double x = motion[d].value, v = motion[d].velocity;
+        if (x == 0.0 && v == 0.0) continue;
+        const double* a = ap_shape_.col(d).data();
+        for (int c = 0; c < nc_; ++c) out[2 * c] += a[c] * x, out[2 * c + 1] += a[c] * v;
+    }
 }
 
 double ExactIntegrator::gap_of(int c, const Eigen::VectorXcd& z, const std::vector<MotionSample>& motion,
@@ -307,14 +311,6 @@ double ExactIntegrator::locate(int c, const StepForcing& f, double s_new, double
     return b;
 }
 
-// Contact c's gap over the step as the Hermite cubic through its value and rate at both ends,
-// in x = time / h and signed so that it is > 0 on the contact's old side.
-ExactIntegrator::HermiteGap ExactIntegrator::hermite_gap(int c, double h) const {
-    const double sign = active_[c] ? -1.0 : 1.0;
-    return {sign * gaps_start_(2 * c), sign * gaps_start_(2 * c + 1) * h, sign * gaps_end_(2 * c),
-            sign * gaps_end_(2 * c + 1) * h};
-}
-
 // First time in (0, s_new] where the Hermite cubic reaches contact c's other side: a starting
 // guess for locate().
 double ExactIntegrator::hermite_root(int c, double h, double s_new) const {
@@ -335,7 +331,7 @@ double ExactIntegrator::hermite_root(int c, double h, double s_new) const {
 
 bool ExactIntegrator::hermite_dips(int c, double h) const {
     const HermiteGap p = hermite_gap(c, h);
-    if (!(p.d0 < 0.0 && p.d1 > 0.0)) return false;
+    if (!(p.d0 < 0.0 && p.d1 > 0.0) || p.lower_bound() > 0.0) return false;  // no turning point, or far off
     for (int k = 1; k < 16; ++k)
         if (p(k / 16.0) < 0.0) return true;
     return false;
@@ -369,6 +365,7 @@ void ExactIntegrator::switch_state(double t_event) {
 // false, with nothing changed, when a grid step fails the interpolation check (the caller then
 // halves the grid step); other steps that fail it are split in two.
 bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, double& worst_ratio) {
+    const bool handed_end = std::exchange(substep_end_known_, false);  // not for a split's halves
     double t = t0;
     while (t < t1) {
         const double h = t1 - t;
@@ -394,11 +391,14 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
                               " steps, at t = " + std::to_string(t) + " s");
         stats_.last_step = h;
         Eigen::VectorXcd& z1 = z_end_;
+        // step_cubic() hands over a substep whose end it has propagated already (z_end_ and
+        // gaps_end_, on the same cubic drive): only the event location remains.
+        const bool end_known = handed_end && t == t0;
         if (on_grid) {
             auto it = cs_->grid_steps.find(substeps);
             if (it == cs_->grid_steps.end()) it = cs_->grid_steps.emplace(substeps, weights(*cs_, h)).first;
             apply(it->second, z_, f.coeff, z1);
-        } else {
+        } else if (!end_known) {
             ++stats_.jacobian_evaluations;  // a fresh step length: the propagator is made for it
             propagate(z_, f, h, z1);
         }
@@ -406,8 +406,7 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
             z_.swap(z1), t = t1;
             break;
         }
-        motion_at(t1, motion_);
-        gap_values(z1, motion_, gaps_end_);
+        if (!end_known) motion_at(t1, motion_), gap_values(z1, motion_, gaps_end_);
         // Contacts that change side over the step, ordered by a Hermite estimate of when.
         candidates_.clear();
         for (int c = 0; c < nc_; ++c) {

@@ -43,7 +43,7 @@ public:
         : sys_(system), drives_(drives), contacts_(contacts), options_(options), duration_(duration),
           n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
           nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
-          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()) {
+          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()), gap0_(gap_offsets(contacts)) {
         motion_.resize(nd_), cached_motion_.resize(nd_);
         value_signal_.assign(nd_, -1);
         for (std::size_t s = 0; s < signals_.size(); ++s)
@@ -130,8 +130,19 @@ private:
             const double x2 = x * x, x3 = x2 * x;
             return (2 * x3 - 3 * x2 + 1) * g0 + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * g1 + (x3 - x2) * d1;
         }
+        // A lower bound on [0, 1] in a few flops: the weights of g0 and g1 are >= 0 and sum to 1,
+        // that of d0 lies in [0, 4/27] and that of d1 in [-4/27, 0].
+        double lower_bound() const {
+            return std::min(g0, g1) - 4.0 / 27.0 * (std::max(0.0, -d0) + std::max(0.0, d1));
+        }
     };
-    HermiteGap hermite_gap(int c, double h) const;
+    // Contact c's gap over the step as the Hermite cubic through its value and rate at both
+    // ends, in x = time / h and signed so that it is > 0 on the contact's old side.
+    HermiteGap hermite_gap(int c, double h) const {
+        const double sign = active_[c] ? -1.0 : 1.0;
+        return {sign * gaps_start_(2 * c), sign * gaps_start_(2 * c + 1) * h, sign * gaps_end_(2 * c),
+                sign * gaps_end_(2 * c + 1) * h};
+    }
     // The Hermite cubic of contact c's gap over a step of length h dips to its other side.
     bool hermite_dips(int c, double h) const;
     const CubicWeights& cubic_for(ContactState& cs, double h, int substeps);
@@ -142,7 +153,7 @@ private:
     // does not resolve the fastest mode.
     bool step_clear(double h);
     void propagate_cubic(const CubicWeights& w, const std::vector<MotionSample>& a, const std::vector<MotionSample>& b,
-                         Eigen::VectorXcd& z1) const;
+                         Eigen::VectorXcd& z1);
     double hermite_root(int c, double h, double s_new) const;
     // True when gap value g lies on the side contact c is not in yet (it has crossed).
     bool across(int c, double g) const { return active_[c] ? g > 0.0 : g < 0.0; }
@@ -244,6 +255,7 @@ private:
     const ModalSystem modal_;
     const std::vector<Signal>& signals_;
     const Eigen::MatrixXd& ap_shape_;        // contacts x drives: a_prescribed . shape_d
+    const Eigen::VectorXd gap0_;             // contacts: each contact's gap0
     std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
 
     std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;
@@ -269,6 +281,7 @@ private:
     Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
     Eigen::VectorXcd z_end_, z_event_, z_probe_;   // z_probe_: gap_at()'s state
     Eigen::MatrixXd clear_forcing_;   // step_clear(): the modal forcing's derivatives at the start (2K x 4)
+    Eigen::MatrixXd clear_derivatives_;  // step_clear(): each signal's derivatives 0..3 (signals x 4)
     Eigen::VectorXd clear_error_;     // step_clear(): each gap's interpolation error bound
     Eigen::VectorXd gaps_event_;
     struct Crossing {
@@ -282,6 +295,7 @@ private:
     Eigen::VectorXd u_, x_, reaction_;                    // drive signals, prescribed motion, record()'s reactions
     Eigen::Matrix<double, 4, Eigen::Dynamic> cubic_;      // step_cubic(): monomial coefficients per drive
     std::vector<MotionSample> cubic_start_, cubic_end_;   // step_cubic(): motion at the substep ends
+    Eigen::VectorXd cubic_data_;                          // propagate_cubic(): (x0, v0, x1, v1) per drive
     // step_cubic()'s gaps at its end, for the next step's start: the caller's clock starts each
     // step where the last ended, and the gaps are a function of (state, z, motion) alone.
     struct EndGaps {
@@ -310,6 +324,13 @@ private:
     // interpolant reproduces to round-off, so its check (relative to 1 m, meaningless for
     // the accelerations of short steps) is not applied.
     bool cubic_drives_ = false;
+    // step_cubic() -> advance(): z_end_ and gaps_end_ already hold the first step's end.
+    bool substep_end_known_ = false;
+    static Eigen::VectorXd gap_offsets(const std::vector<GapContact>& contacts) {
+        Eigen::VectorXd g(static_cast<Eigen::Index>(contacts.size()));
+        for (std::size_t c = 0; c < contacts.size(); ++c) g(static_cast<Eigen::Index>(c)) = contacts[c].gap0;
+        return g;
+    }
 };
 
 }  // namespace coilspring::detail

@@ -18,16 +18,23 @@ struct Vec {
     typedef double unaligned __attribute__((vector_size(V * sizeof(double)), aligned(alignof(double)), may_alias));
 };
 
-// Rows in blocks of 4 V whose sums stay in four registers over all columns, then blocks of V
-// rows, then single rows: one pass over A, y stored once.
-template <int V>
+// Rows in blocks of 4 V whose sums stay in four registers over all columns, then one block of
+// 2 V and one of V rows, then single rows: one pass over A, y stored once. With Add the sums
+// start from y (y += A x, summed in the same order).
+template <int V, bool Add>
 __attribute__((always_inline)) inline void gemv_rows(const double* A, long rows, long cols, long lda, const double* x,
                                                      double* y) {
     using v = typename Vec<V>::type;
     using u = typename Vec<V>::unaligned;
+    // The sums' start (by reference: a vector return value would cross an ABI boundary).
+    const auto start = [&](v& acc, long i) __attribute__((always_inline)) {
+        if constexpr (Add) acc = *reinterpret_cast<const u*>(y + i);
+        else acc = v{};
+    };
     long i = 0;
     for (; i + 4 * V <= rows; i += 4 * V) {
-        v acc0 = {}, acc1 = {}, acc2 = {}, acc3 = {};
+        v acc0, acc1, acc2, acc3;
+        start(acc0, i), start(acc1, i + V), start(acc2, i + 2 * V), start(acc3, i + 3 * V);
         for (long j = 0; j < cols; ++j) {
             const double* a = A + j * lda + i;
             const double xj = x[j];
@@ -41,42 +48,64 @@ __attribute__((always_inline)) inline void gemv_rows(const double* A, long rows,
         *reinterpret_cast<u*>(y + i + 2 * V) = acc2;
         *reinterpret_cast<u*>(y + i + 3 * V) = acc3;
     }
-    for (; i + V <= rows; i += V) {
-        v acc = {};
+    if (i + 2 * V <= rows) {
+        v acc0, acc1;
+        start(acc0, i), start(acc1, i + V);
+        for (long j = 0; j < cols; ++j) {
+            const double* a = A + j * lda + i;
+            const double xj = x[j];
+            acc0 += *reinterpret_cast<const u*>(a) * xj;
+            acc1 += *reinterpret_cast<const u*>(a + V) * xj;
+        }
+        *reinterpret_cast<u*>(y + i) = acc0;
+        *reinterpret_cast<u*>(y + i + V) = acc1;
+        i += 2 * V;
+    }
+    if (i + V <= rows) {
+        v acc;
+        start(acc, i);
         for (long j = 0; j < cols; ++j) acc += *reinterpret_cast<const u*>(A + j * lda + i) * x[j];
         *reinterpret_cast<u*>(y + i) = acc;
+        i += V;
     }
     for (; i < rows; ++i) {
-        double acc = 0.0;
+        double acc = Add ? y[i] : 0.0;
         for (long j = 0; j < cols; ++j) acc += A[j * lda + i] * x[j];
         y[i] = acc;
     }
 }
 
+template <bool Add>
 void gemv_portable(const double* A, long rows, long cols, long lda, const double* x, double* y) {
-    gemv_rows<2>(A, rows, cols, lda, x, y);
+    gemv_rows<2, Add>(A, rows, cols, lda, x, y);
 }
 
 #if COILSPRING_HAVE_AVX2_GEMV
 // The 4-wide vectors stay inside this function (never passed across an ABI boundary).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
+template <bool Add>
 __attribute__((target("avx2,fma"))) void gemv_avx2(const double* A, long rows, long cols, long lda, const double* x,
                                                      double* y) {
-    gemv_rows<4>(A, rows, cols, lda, x, y);
+    gemv_rows<4, Add>(A, rows, cols, lda, x, y);
 }
 #pragma GCC diagnostic pop
 #endif
 
-}  // namespace
-
-void gemv(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y) {
+template <bool Add>
+void dispatch(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y) {
 #if COILSPRING_HAVE_AVX2_GEMV
     if (supernodal::kernel_isa() != supernodal::KernelIsa::portable)
-        return gemv_avx2(A.data(), A.rows(), A.cols(), A.outerStride(), x, y);
+        return gemv_avx2<Add>(A.data(), A.rows(), A.cols(), A.outerStride(), x, y);
 #endif
-    gemv_portable(A.data(), A.rows(), A.cols(), A.outerStride(), x, y);
+    gemv_portable<Add>(A.data(), A.rows(), A.cols(), A.outerStride(), x, y);
 }
+
+}  // namespace
+
+void gemv(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y) { dispatch<false>(A, x, y); }
+
+void gemv_add(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y) { dispatch<true>(A, x, y); }
 
 void gemm(Eigen::Ref<Eigen::MatrixXd> C, const Eigen::Ref<const Eigen::MatrixXd>& A,
           const Eigen::Ref<const Eigen::MatrixXd>& B) {

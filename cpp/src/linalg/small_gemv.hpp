@@ -13,6 +13,10 @@ namespace coilspring::small {
 // y (A.rows()) = A x. x and y must not overlap.
 void gemv(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y);
 
+// y (A.rows()) += A x, the sums started from y (accumulating column by column into memory
+// would make every column wait for the last one's stores). x and y must not overlap.
+void gemv_add(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y);
+
 inline void gemv(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& x,
                  Eigen::Ref<Eigen::VectorXd> y) {
     gemv(A, x.data(), y.data());

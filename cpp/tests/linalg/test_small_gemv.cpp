@@ -12,7 +12,7 @@
 using coilspring::supernodal::KernelIsa;
 namespace supernodal = coilspring::supernodal;
 
-TEST_CASE("small gemv equals Eigen's product to the round-off of the sum", "[linalg][gemv]") {
+TEST_CASE("small gemv and gemv_add equal Eigen's product to the round-off of the sum", "[linalg][gemv]") {
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const KernelIsa initial = supernodal::kernel_isa();
@@ -37,6 +37,17 @@ TEST_CASE("small gemv equals Eigen's product to the round-off of the sum", "[lin
                 for (int i = 0; i < rows; ++i) {
                     INFO("rows " << rows << ", cols " << cols << ", row " << i);
                     CHECK(std::abs(y(i) - expected(i)) <= bound(i));
+                }
+                // gemv_add: the sums start from y (one more term in each).
+                const Eigen::VectorXd y0 = Eigen::VectorXd::NullaryExpr(rows, [&] { return u(rng); });
+                Eigen::VectorXd z = y0;
+                coilspring::small::gemv_add(A, x.data(), z.data());
+                const Eigen::VectorXd added = y0 + A * x;
+                const Eigen::VectorXd add_bound =
+                    2.0 * (cols + 2) * std::numeric_limits<double>::epsilon() * (A.cwiseAbs() * x.cwiseAbs() + y0.cwiseAbs());
+                for (int i = 0; i < rows; ++i) {
+                    INFO("gemv_add: rows " << rows << ", cols " << cols << ", row " << i);
+                    CHECK(std::abs(z(i) - added(i)) <= add_bound(i));
                 }
             }
     }
