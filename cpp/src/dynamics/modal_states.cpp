@@ -72,6 +72,25 @@ ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Driv
         for (int d = 0; d < nd_; ++d)
             if (contacts_[c].a_prescribed.size()) ap_shape_(c, d) = contacts_[c].a_prescribed.dot(drives_[d].shape);
     make_signals(rtol);
+    // The contact states' state-independent parts (build()): M^-1 C, M^-1 K, M^-1 a_c, M^-1 of
+    // each signal's force, and the reactions' share of all but the closed contacts.
+    minv_C_ = mass_.solve(sys_.C_ff);
+    minv_K_ = mass_.solve(sys_.K_ff);
+    minv_contact_.resize(n_, nc_);
+    for (int c = 0; c < nc_; ++c) minv_contact_.col(c) = mass_.solve(contacts_[c].a_free);
+    minv_signal_.resize(n_, static_cast<Eigen::Index>(signals_.size()));
+    for (std::size_t s = 0; s < signals_.size(); ++s) minv_signal_.col(static_cast<Eigen::Index>(s)) = mass_.solve(signals_[s].force);
+    const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
+    mpf_minv_contact_ = Mpf * minv_contact_;
+    Rq_base_ = sys_.K_fp.transpose() - Mpf * minv_K_;
+    Rv_ = sys_.C_fp.transpose() - Mpf * minv_C_;
+    Ru_base_.setZero(m_, 3 * nd_);
+    for (int d = 0; d < nd_; ++d) {
+        const Eigen::VectorXd& shape = drives_[d].shape;
+        Ru_base_.col(3 * d) = sys_.K_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.K_fp * shape));
+        Ru_base_.col(3 * d + 1) = sys_.C_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.C_fp * shape));
+        Ru_base_.col(3 * d + 2) = sys_.M_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.M_fp * shape));
+    }
 }
 
 void ModalSystem::make_signals(double rtol) {
@@ -100,10 +119,11 @@ Eigen::MatrixXcd ModalSystem::l1_orthogonal_rows(const Eigen::MatrixXcd& V) cons
     Eigen::MatrixXcd top = real_times(sys_.C_ff, X) + real_times(sys_.M_ff, Y), bottom = real_times(sys_.M_ff, X);
     Eigen::MatrixXcd Vinv(K, 2 * n);
     for (Eigen::Index k = 0; k < K; ++k) {
-        // v^T L1 v, no conjugate
+        // v^T L1 v, no conjugate; one division per mode, not per entry
         const cplx d = X.col(k).cwiseProduct(top.col(k)).sum() + Y.col(k).cwiseProduct(bottom.col(k)).sum();
-        Vinv.row(k).head(n) = top.col(k).transpose() / d;
-        Vinv.row(k).tail(n) = bottom.col(k).transpose() / d;
+        const cplx inverse = 1.0 / d;
+        Vinv.row(k).head(n) = top.col(k).transpose() * inverse;
+        Vinv.row(k).tail(n) = bottom.col(k).transpose() * inverse;
     }
     return Vinv;
 }
@@ -196,45 +216,59 @@ void ModalSystem::dense_path(const Eigen::MatrixXd& H, const ReachableSubspace* 
 ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::VectorXd* start) const {
     ContactState cs;
     const Eigen::Index n = n_, N = 2 * n_;
-    Eigen::MatrixXd K = sys_.K_ff;
-    Eigen::VectorXd constant_force = Eigen::VectorXd::Zero(n);   // -sum k gap0 a
-    Eigen::MatrixXd contact_drive = Eigen::MatrixXd::Zero(n, nd_);   // -sum k (ap.shape_d) a
-    Eigen::MatrixXd Kq_reaction = sys_.K_fp.transpose();          // d R / d q
-    Eigen::MatrixXd Ru = Eigen::MatrixXd::Zero(m_, 3 * nd_);
+    // What the closed contacts add to the state-independent parts (ModalSystem()): with M^-1 a_c
+    // and M_pf M^-1 a_c made once, no solve with M is left here.
+    Eigen::VectorXd minv_constant = Eigen::VectorXd::Zero(n);        // M^-1 (-sum k gap0 a)
+    Eigen::MatrixXd minv_contact_drive = Eigen::MatrixXd::Zero(n, nd_);  // M^-1 (-sum k (ap.shape_d) a)
+    Eigen::MatrixXd Rq = Rq_base_;                                     // d R / d q
+    Eigen::MatrixXd Ru = Ru_base_;
     Eigen::VectorXd R0 = Eigen::VectorXd::Zero(m_);
     for (int c = 0; c < nc_; ++c) {
         if (!active[c]) continue;
         const GapContact& g = contacts_[c];
-        K.noalias() += g.stiffness * g.a_free * g.a_free.transpose();
-        constant_force -= g.stiffness * g.gap0 * g.a_free;
-        for (int d = 0; d < nd_; ++d) contact_drive.col(d) -= g.stiffness * ap_shape_(c, d) * g.a_free;
+        const double k = g.stiffness;
+        minv_constant -= k * g.gap0 * minv_contact_.col(c);
+        R0 -= k * g.gap0 * mpf_minv_contact_.col(c);
+        for (int d = 0; d < nd_; ++d) {
+            minv_contact_drive.col(d) -= k * ap_shape_(c, d) * minv_contact_.col(c);
+            Ru.col(3 * d) -= k * ap_shape_(c, d) * mpf_minv_contact_.col(c);
+        }
+        // K_pf q'' reaction: R = M_pf M^-1 (f - K_A q) + K_pf q + sum k a_p a_f^T q.
+        Rq.noalias() -= k * mpf_minv_contact_.col(c) * g.a_free.transpose();
         if (g.a_prescribed.size()) {  // the reaction includes the contact force on the prescribed DOFs
-            Kq_reaction.noalias() += g.stiffness * g.a_prescribed * g.a_free.transpose();
-            R0 += g.stiffness * g.gap0 * g.a_prescribed;
-            for (int d = 0; d < nd_; ++d) Ru.col(3 * d) += g.stiffness * ap_shape_(c, d) * g.a_prescribed;
+            Rq.noalias() += k * g.a_prescribed * g.a_free.transpose();
+            R0 += k * g.gap0 * g.a_prescribed;
+            for (int d = 0; d < nd_; ++d) Ru.col(3 * d) += k * ap_shape_(c, d) * g.a_prescribed;
         }
     }
-    const Eigen::MatrixXd MinvK = mass_.solve(K), MinvC = mass_.solve(sys_.C_ff);
+    // M^-1 K_A and the balancing weight: only where the state matrix itself is decomposed.
+    const auto minv_stiffness = [&] {
+        Eigen::MatrixXd MinvK = minv_K_;
+        for (int c = 0; c < nc_; ++c)
+            if (active[c]) MinvK.noalias() += contacts_[c].stiffness * minv_contact_.col(c) * contacts_[c].a_free.transpose();
+        return MinvK;
+    };
     // Balanced as D A D^-1 with D = diag(w I, I), w^2 ~ the largest stiffness/mass ratio: the
     // QR iteration converges reliably (unbalanced, stiff contacts put 1e9 against 1).
     // Made only where it is decomposed (reachable subspace, dense path), not on the undamped path.
-    const double w = std::sqrt(std::max(MinvK.diagonal().cwiseAbs().maxCoeff(), 1e-300));
-    const auto balanced_state_matrix = [&] {
+    const auto balancing = [](const Eigen::MatrixXd& MinvK) {
+        return std::sqrt(std::max(MinvK.diagonal().cwiseAbs().maxCoeff(), 1e-300));
+    };
+    const auto balanced_state_matrix = [&](const Eigen::MatrixXd& MinvK, double w) {
         Eigen::MatrixXd A = Eigen::MatrixXd::Zero(N, N);
         A.topRightCorner(n, n).setIdentity() *= w;
         A.bottomLeftCorner(n, n) = -MinvK / w;
-        A.bottomRightCorner(n, n) = -MinvC;
+        A.bottomRightCorner(n, n) = -minv_C_;
         return A;
     };
     // The forcing of the velocity equations per signal and the constant one: M^-1 f.
     const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
     Eigen::MatrixXd accelerations(n, ns + 1);
     for (Eigen::Index s = 0; s < ns; ++s) {
-        Eigen::VectorXd f = signals_[s].force;
-        if (signals_[s].order == 0) f += contact_drive.col(signals_[s].drive);
-        accelerations.col(s) = mass_.solve(f);
+        accelerations.col(s) = minv_signal_.col(s);
+        if (signals_[s].order == 0) accelerations.col(s) += minv_contact_drive.col(signals_[s].drive);
     }
-    accelerations.col(ns) = mass_.solve(constant_force);
+    accelerations.col(ns) = minv_constant;
 
     // The eigen decomposition A V = V diag(lambda): on the subspace the forcing and the start
     // reach when that is much smaller than the whole (identical springs in parallel); else, with
@@ -242,15 +276,21 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
     // else (or where that path does not converge) by Eigen's EigenSolver on the whole.
     ReachableSubspace reach;
     bool reduced = false;
+    Modes modes;
     if (start && N >= kMinReducedStates) {
+        const Eigen::MatrixXd MinvK = minv_stiffness();
+        const double w = balancing(MinvK);
         Eigen::MatrixXd S = Eigen::MatrixXd::Zero(N, ns + 2);
         S.bottomLeftCorner(n, ns + 1) = accelerations;
         S.col(ns + 1).head(n) = w * start->head(n), S.col(ns + 1).tail(n) = start->tail(n);
-        reduced = reachable_subspace(balanced_state_matrix(), S, N / 2, kInvariance, reach);
+        reduced = reachable_subspace(balanced_state_matrix(MinvK, w), S, N / 2, kInvariance, reach);
+        if (reduced) dense_path(reach.H, &reach, w, modes);
     }
-    Modes modes;
-    if (reduced) dense_path(reach.H, &reach, w, modes);
-    else if (!symmetric_ || !undamped_path(active, modes)) dense_path(balanced_state_matrix(), nullptr, w, modes);
+    if (!reduced && (!symmetric_ || !undamped_path(active, modes))) {
+        const Eigen::MatrixXd MinvK = minv_stiffness();
+        const double w = balancing(MinvK);
+        dense_path(balanced_state_matrix(MinvK, w), nullptr, w, modes);
+    }
     cs.states = modes.states;
     const Eigen::VectorXcd& lambda = modes.lambda;
     const Eigen::MatrixXcd& V = modes.V;
@@ -262,31 +302,37 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
         cs.Vq.col(k) = weight[k] * V.col(k).head(n), cs.Vv.col(k) = weight[k] * V.col(k).tail(n);
     cs.Vinv = std::move(modes.Vinv);
     cs.omega_max = cs.lambda.cwiseAbs().maxCoeff();
-    // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones).
-    Eigen::RowVectorXd column_sums = Eigen::RowVectorXd::Zero(N);
-    for (Eigen::Index k = 0; k < K_modes; ++k) column_sums += weight[k] * cs.Vinv.row(k).cwiseAbs();
-    const double condition = V.cwiseAbs().colwise().sum().maxCoeff() * column_sums.maxCoeff();
+    // Condition number |V|_1 |V^-1|_1 (the rows left out are the conjugates of kept ones), with
+    // |z| as sqrt(re^2 + im^2): no library call per entry.
+    const auto magnitude = [](const cplx& z) { return std::sqrt(z.real() * z.real() + z.imag() * z.imag()); };
+    Eigen::VectorXd column_sums = Eigen::VectorXd::Zero(N);
+    for (Eigen::Index i = 0; i < N; ++i)
+        for (Eigen::Index k = 0; k < K_modes; ++k) column_sums(i) += weight[k] * magnitude(cs.Vinv(k, i));
+    double largest_column = 0.0;
+    for (Eigen::Index k = 0; k < K_modes; ++k) {
+        double sum = 0.0;
+        for (Eigen::Index i = 0; i < V.rows(); ++i) sum += magnitude(V(i, k));
+        largest_column = std::max(largest_column, sum);
+    }
+    const double condition = largest_column * column_sums.maxCoeff();
     if (!(condition < kMaxCondition))
         throw NotDiagonalizable("exact integrator: the system matrix has no well-conditioned eigenbasis (condition " +
                                 std::to_string(condition) +
                                 "; a free body or a critically damped mode); use method 'bdf'");
     // Forcing enters the velocity equations through M^-1: z' = ... + Vinv [0; M^-1 f].
-    const Eigen::MatrixXcd G = cs.Vinv.rightCols(n) * accelerations.cast<cplx>();
+    // As one real product: Vinv's columns are contiguous, so its right block is (2 kept) x n
+    // interleaved (re, im) reals, and the product's columns are complex columns of G.
+    Eigen::MatrixXcd G(K_modes, ns + 1);
+    small::gemm(Eigen::Map<Eigen::MatrixXd>(reinterpret_cast<double*>(G.data()), 2 * K_modes, ns + 1),
+                Eigen::Map<const Eigen::MatrixXd>(reinterpret_cast<const double*>(cs.Vinv.rightCols(n).data()), 2 * K_modes, n),
+                accelerations);
     cs.G = G.leftCols(ns);
     cs.g0 = G.col(ns);
 
     // Reactions R = M_pf q'' + C_pf v + K_pf q + M_pp x'' + C_pp x' + K_pp x + sum_closed k g a_p,
-    // with q'' = M^-1 (f - K_A q - C v).
-    const Eigen::MatrixXd Mpf = sys_.M_fp.transpose();
-    const Eigen::MatrixXd Rq = Kq_reaction - Mpf * MinvK, Rv = sys_.C_fp.transpose() - Mpf * MinvC;
-    for (int d = 0; d < nd_; ++d) {
-        const Eigen::VectorXd& shape = drives_[d].shape;
-        Ru.col(3 * d) += sys_.K_pp * shape + Mpf * mass_.solve(Eigen::VectorXd(-(sys_.K_fp * shape) + contact_drive.col(d)));
-        Ru.col(3 * d + 1) += sys_.C_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.C_fp * shape));
-        Ru.col(3 * d + 2) += sys_.M_pp * shape - Mpf * mass_.solve(Eigen::VectorXd(sys_.M_fp * shape));
-    }
-    cs.Ru = Ru;
-    cs.R0 = R0 + Mpf * mass_.solve(constant_force);
+    // with q'' = M^-1 (f - K_A q - C v): Rq, Ru and R0 above, Rv = C_pf - M_pf M^-1 C (ModalSystem()).
+    cs.Ru = std::move(Ru);
+    cs.R0 = std::move(R0);
     // Everything read from the modes acts on z as interleaved (re, im) reals, Re(X z) =
     // [Re X, -Im X] z: the state, and from its rows the reactions and the gaps.
     cs.state_reals.resize(2 * n, 2 * K_modes);
@@ -295,7 +341,7 @@ ContactState ModalSystem::build(const std::vector<char>& active, const Eigen::Ve
         cs.state_reals.col(2 * j + 1) << -cs.Vq.col(j).imag(), -cs.Vv.col(j).imag();
     }
     const auto q_rows = cs.state_reals.topRows(n), v_rows = cs.state_reals.bottomRows(n);
-    cs.Rz_reals = (times(Rq, q_rows) + times(Rv, v_rows)).transpose();
+    cs.Rz_reals = (times(Rq, q_rows) + times(Rv_, v_rows)).transpose();
     const Eigen::MatrixXd gap_q = times(contact_rows_, q_rows), gap_v = times(contact_rows_, v_rows);
     cs.gaps.resize(2 * nc_, 2 * K_modes);
     for (int c = 0; c < nc_; ++c) cs.gaps.row(2 * c) = gap_q.row(c), cs.gaps.row(2 * c + 1) = gap_v.row(c);

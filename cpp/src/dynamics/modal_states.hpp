@@ -132,6 +132,11 @@ private:
     Eigen::MatrixXd contact_tilde_;          // with symmetric_: L^-1 a_c per contact (columns)
     Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
     Eigen::MatrixXd contact_rows_;           // contacts x free DOFs: a_free^T (the gaps' free part)
+    // Made once for every contact state (build()): M^-1 C, M^-1 K, M^-1 a_c (columns), M^-1 of
+    // each signal's force (columns), M_pf M^-1 a_c, and the reactions without closed contacts:
+    // Rq_base = K_pf - M_pf M^-1 K, Rv = C_pf - M_pf M^-1 C, Ru_base (m x 3 drives).
+    Eigen::MatrixXd minv_C_, minv_K_, minv_contact_, minv_signal_, mpf_minv_contact_;
+    Eigen::MatrixXd Rq_base_, Rv_, Ru_base_;
     std::vector<Signal> signals_;
 };
 

@@ -148,16 +148,24 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
     Eigen::MatrixXd Wr = D, Wi = Eigen::MatrixXd::Zero(n, n);
     for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
         // Jacobi sweep: row j of column k from the others (rows inside k's cluster are Ritz's).
+        // In real arithmetic (std::complex's products check for NaN at every step):
+        // x_j = -l off_j conj(den_j) / |den_j|^2, off_j = (D x)_j - d_j x_j, den_j = l^2 + l d_j + w_j^2.
         for (Eigen::Index k = 0; k < n; ++k) {
-            const cplx l = lambda(k), l2 = l * l;
+            const double lr = lambda(k).real(), li = lambda(k).imag();
+            const double l2r = lr * lr - li * li, l2i = 2.0 * lr * li;
             const int ck = clusters.of[k];
+            double* xr = Xr.col(k).data();
+            double* xi = Xi.col(k).data();
+            const double* wr = Wr.col(k).data();
+            const double* wi = Wi.col(k).data();
             for (Eigen::Index j = 0; j < n; ++j) {
                 if (j == k && ck < 0) continue;
                 if (ck >= 0 && clusters.of[j] == ck) continue;
-                const cplx off(Wr(j, k) - d(j) * Xr(j, k), Wi(j, k) - d(j) * Xi(j, k));
-                const cplx den = l2 + l * d(j) + w2(j);
-                const cplx xn = (-l * off) * std::conj(den) / std::norm(den);  // no library division
-                Xr(j, k) = xn.real(), Xi(j, k) = xn.imag();
+                const double offr = wr[j] - d(j) * xr[j], offi = wi[j] - d(j) * xi[j];
+                const double denr = l2r + lr * d(j) + w2(j), deni = l2i + li * d(j);
+                const double nr = li * offi - lr * offr, ni = -(lr * offi + li * offr);
+                const double inverse = 1.0 / (denr * denr + deni * deni);
+                xr[j] = (nr * denr + ni * deni) * inverse, xi[j] = (ni * denr - nr * deni) * inverse;
             }
         }
         small::gemm(Wr, D, Xr);
@@ -165,12 +173,14 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
         // lambda from x^T Q(lambda) x = 0: a lambda^2 + b lambda + c.
         for (Eigen::Index k = 0; k < n; ++k) {
             if (clusters.of[k] >= 0) continue;
-            cplx a = 0.0, b = 0.0, c = 0.0;
+            double ar = 0.0, ai = 0.0, br = 0.0, bi = 0.0, cr = 0.0, ci = 0.0;
             for (Eigen::Index j = 0; j < n; ++j) {
-                const cplx x(Xr(j, k), Xi(j, k)), xx = x * x;
-                a += xx, b += x * cplx(Wr(j, k), Wi(j, k)), c += w2(j) * xx;
+                const double xr = Xr(j, k), xi = Xi(j, k), xxr = xr * xr - xi * xi, xxi = 2.0 * xr * xi;
+                ar += xxr, ai += xxi;
+                br += xr * Wr(j, k) - xi * Wi(j, k), bi += xr * Wi(j, k) + xi * Wr(j, k);
+                cr += w2(j) * xxr, ci += w2(j) * xxi;
             }
-            lambda(k) = nearest_root(a, b, c, lambda(k));
+            lambda(k) = nearest_root(cplx(ar, ai), cplx(br, bi), cplx(cr, ci), lambda(k));
         }
         for (const auto& members : clusters.members) {
             if (!ritz_step(members, w2, Xr, Xi, Wr, Wi, lambda)) return false;
@@ -182,14 +192,17 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
         // Residual row by row against the size of its terms (squared: no library abs).
         double worst = 0.0;
         for (Eigen::Index k = 0; k < n && worst <= tolerance * tolerance; ++k) {
-            const cplx l = lambda(k), l2 = l * l;
-            const double l_abs = std::sqrt(std::norm(l));
+            const double lr = lambda(k).real(), li = lambda(k).imag();
+            const double l2r = lr * lr - li * li, l2i = 2.0 * lr * li, l_norm = lr * lr + li * li;
+            const double l_abs = std::sqrt(l_norm);
             double size = 0.0;
             for (Eigen::Index j = 0; j < n; ++j) size = std::max(size, Xr(j, k) * Xr(j, k) + Xi(j, k) * Xi(j, k));
             for (Eigen::Index j = 0; j < n; ++j) {
-                const cplx r = (l2 + w2(j)) * cplx(Xr(j, k), Xi(j, k)) + l * cplx(Wr(j, k), Wi(j, k));
-                const double scale = std::norm(l) + w2(j) + l_abs * row_size(j);
-                worst = std::max(worst, std::norm(r) / (scale * scale * size));
+                // r = (l^2 + w_j^2) x_j + l (D x)_j
+                const double pr = l2r + w2(j), xr = Xr(j, k), xi = Xi(j, k), wr = Wr(j, k), wi = Wi(j, k);
+                const double rr = pr * xr - l2i * xi + lr * wr - li * wi, ri = pr * xi + l2i * xr + lr * wi + li * wr;
+                const double scale = l_norm + w2(j) + l_abs * row_size(j);
+                worst = std::max(worst, (rr * rr + ri * ri) / (scale * scale * size));
             }
         }
         if (!std::isfinite(worst)) return false;
