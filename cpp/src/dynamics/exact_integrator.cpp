@@ -17,6 +17,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <map>
 #include <memory>
@@ -66,12 +67,10 @@ const Interpolation& interpolation() {
     return I;
 }
 
-
-// The value of a drive signal (s, s' or s'') in a motion sample.
-double signal_value(const Signal& signal, const MotionSample& ms) {
-    return signal.order == 0 ? ms.value : signal.order == 1 ? ms.velocity : ms.acceleration;
-}
-
+// forcing() reads a signal of order o (s, s', s'') as the o-th double of a MotionSample.
+static_assert(sizeof(MotionSample) == 3 * sizeof(double) && offsetof(MotionSample, velocity) == sizeof(double) &&
+                  offsetof(MotionSample, acceleration) == 2 * sizeof(double),
+              "MotionSample must be (value, velocity, acceleration) in a row");
 
 }  // namespace
 
@@ -149,8 +148,6 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
     StepForcing& f = step_;
     f.t0 = t0, f.h = h, f.error_ratio = 0.0, ++f.serial;
     f.coeff.resize(kNodes * ns);
-    Eigen::Matrix<double, kNodes, Eigen::Dynamic>& values = node_values_;
-    values.resize(kNodes, ns);
     // The nodes, then the check point; at a drive breakpoint the step ends with the signal's
     // left limit (the next step starts with its right limit: the cache is then keyed to a
     // different time). The start is usually the previous step's end, cached.
@@ -166,20 +163,27 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
         drives_[d].motion->at_times(times + first, kNodes + 1 - first, m + first);
     }
     stats_.rhs_evaluations += kNodes + 1 - first;
-    for (int l = 0; l < kNodes; ++l)
-        for (Eigen::Index s = 0; s < ns; ++s)
-            values(l, s) = signal_value(signals_[s], node_motion_[signals_[s].drive * (kNodes + 1) + l]);
     for (int d = 0; d < nd_; ++d) motion_[d] = cached_motion_[d] = node_motion_[d * (kNodes + 1) + kDegree];
     cached_t_ = times[kDegree];
-    Eigen::Matrix<double, kNodes, Eigen::Dynamic>& c = monomials_;
-    c.noalias() = I.to_monomial * values;
-    for (int i = 0; i < kNodes; ++i)
-        for (Eigen::Index s = 0; s < ns; ++s) f.coeff(i * ns + s) = c(i, s);
+    // Per signal: its node values (a MotionSample's value, velocity, acceleration in a row), the
+    // monomial coefficients c_i = sum_l T_il u_l straight into f.coeff (i * ns + s), and the
+    // interpolant's error at the check point.
+    double* coeff = f.coeff.data();
     for (Eigen::Index s = 0; s < ns; ++s) {
+        const Signal& signal = signals_[s];
+        const double* m = reinterpret_cast<const double*>(node_motion_.data() + signal.drive * (kNodes + 1)) + signal.order;
+        constexpr int stride = sizeof(MotionSample) / sizeof(double);
+        double u[kNodes];
+        for (int l = 0; l < kNodes; ++l) u[l] = m[l * stride];
         double p = 0.0;
-        for (int i = 0; i < kNodes; ++i) p += c(i, s) * I.check_power[i];
-        const double exact = signal_value(signals_[s], node_motion_[signals_[s].drive * (kNodes + 1) + kNodes]);
-        f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signals_[s].tolerance, 1e-300));
+        for (int i = 0; i < kNodes; ++i) {
+            double c = 0.0;
+            for (int l = 0; l < kNodes; ++l) c += I.to_monomial(i, l) * u[l];
+            coeff[i * ns + s] = c;
+            p += c * I.check_power[i];
+        }
+        const double exact = m[kNodes * stride];
+        f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signal.tolerance, 1e-300));
     }
     return f;
 }
@@ -342,6 +346,7 @@ bool ExactIntegrator::hermite_dips(int c, double h) const {
 bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new) {
     const HermiteGap p = hermite_gap(c, f.h);
     if (!(p.d0 < 0.0 && p.d1 > 0.0)) return false;  // no turning point towards the other side
+    if (p.lower_bound() > 0.0) return false;         // cannot reach it
     double best = std::min(p.g0, p.g1), at = 0.0;
     for (int k = 1; k < 16; ++k)
         if (p(k / 16.0) < best) best = p(k / 16.0), at = k / 16.0;

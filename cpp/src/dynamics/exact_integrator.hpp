@@ -278,7 +278,6 @@ private:
     Eigen::MatrixXcd step_modal_;                         // kept x kNodes: G c_i of step_modal_serial_ in step_modal_cs_
     long step_modal_serial_ = -1;
     const ContactState* step_modal_cs_ = nullptr;
-    Eigen::Matrix<double, kNodes, Eigen::Dynamic> node_values_, monomials_;
     Eigen::VectorXcd z_end_, z_event_, z_probe_;   // z_probe_: gap_at()'s state
     Eigen::MatrixXd clear_forcing_;   // step_clear(): the modal forcing's derivatives at the start (2K x 4)
     Eigen::MatrixXd clear_derivatives_;  // step_clear(): each signal's derivatives 0..3 (signals x 4)
