@@ -208,8 +208,8 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
     for (int i = 1; i < kNodes; ++i) scale[i] = scale[i - 1] * i * x;
     phi_re_.resize((kNodes + 1) * K), phi_im_.resize((kNodes + 1) * K);
     // Every mode's phi functions at once where |lambda s| is small (resolved steps: |lambda s| <=
-    // pi / 2 with contacts), else mode by mode; then the sum term by term over the modes (loops
-    // that vectorise), on split re / im.
+    // pi / 2 with contacts), else mode by mode; then their combination with the start and the
+    // forcing (phi_functions.hpp).
     if (!phi_functions_small(cs.lambda.data(), K, s, kNodes, phi_re_.data(), phi_im_.data())) {
         cplx phi[kNodes + 1];
         for (Eigen::Index j = 0; j < K; ++j) {
@@ -217,32 +217,8 @@ void ExactIntegrator::propagate(const Eigen::VectorXcd& z0, const StepForcing& f
             for (int k = 0; k <= kNodes; ++k) phi_re_[k * K + j] = phi[k].real(), phi_im_[k * K + j] = phi[k].imag();
         }
     }
-    acc_re_.resize(K), acc_im_.resize(K);
-    double* ar = acc_re_.data();
-    double* ai = acc_im_.data();
-    const double* p0r = phi_re_.data();
-    const double* p0i = phi_im_.data();
-    const double* p1r = p0r + K;
-    const double* p1i = p0i + K;
-    const cplx* z0p = z0.data();
-    const cplx* g0p = cs.g0.data();
-    for (Eigen::Index j = 0; j < K; ++j) {
-        const double zr = z0p[j].real(), zi = z0p[j].imag(), gr = s * g0p[j].real(), gi = s * g0p[j].imag();
-        ar[j] = p0r[j] * zr - p0i[j] * zi + p1r[j] * gr - p1i[j] * gi;
-        ai[j] = p0r[j] * zi + p0i[j] * zr + p1r[j] * gi + p1i[j] * gr;
-    }
-    for (int i = 0; i < kNodes; ++i) {
-        const double* pr = p0r + (i + 1) * K;
-        const double* pi = p0i + (i + 1) * K;
-        const cplx* m = step_modal_.col(i).data();
-        const double c = scale[i];
-        for (Eigen::Index j = 0; j < K; ++j) {
-            const double mr = c * m[j].real(), mi = c * m[j].imag();
-            ar[j] += pr[j] * mr - pi[j] * mi;
-            ai[j] += pr[j] * mi + pi[j] * mr;
-        }
-    }
-    for (Eigen::Index j = 0; j < K; ++j) z(j) = cplx(ar[j], ai[j]);
+    phi_combination(K, kNodes, phi_re_.data(), phi_im_.data(), z0.data(), cs.g0.data(), s, step_modal_.data(), scale,
+                    z.data());
 }
 
 // z1 = e^{lambda h} z0 + forcing . coeff + constant: forcing is complex and coeff real, so the

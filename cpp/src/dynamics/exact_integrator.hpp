@@ -274,7 +274,7 @@ private:
     std::vector<MotionSample> motion_, cached_motion_;
     std::vector<MotionSample> node_motion_;  // forcing(): drive d at node l (l = kNodes: the check point), d * (kNodes + 1) + l
     StepForcing step_;                                    // the current step's interpolant
-    Eigen::VectorXd phi_re_, phi_im_, acc_re_, acc_im_;  // propagate()'s phi functions and sums
+    Eigen::VectorXd phi_re_, phi_im_;                     // propagate()'s phi functions
     Eigen::MatrixXcd step_modal_;                         // kept x kNodes: G c_i of step_modal_serial_ in step_modal_cs_
     long step_modal_serial_ = -1;
     const ContactState* step_modal_cs_ = nullptr;

@@ -122,7 +122,71 @@ __attribute__((target("avx2,fma"))) bool phi_small_avx2(const std::complex<doubl
 }
 #endif
 
+// The body of phi_combination (the same two variants), in chunks of modes whose sums stay in
+// local arrays.
+__attribute__((always_inline)) inline void combine(long K, int nodes, const double* phi_re, const double* phi_im,
+                                                   const std::complex<double>* z0, const std::complex<double>* g0,
+                                                   double s, const std::complex<double>* m, const double* scale,
+                                                   std::complex<double>* z) {
+    const double* zz = reinterpret_cast<const double*>(z0);
+    const double* gg = reinterpret_cast<const double*>(g0);
+    const double* mm = reinterpret_cast<const double*>(m);
+    double* out = reinterpret_cast<double*>(z);
+    constexpr long kChunk = 32;
+    double ar[kChunk], ai[kChunk];
+    for (long j0 = 0; j0 < K; j0 += kChunk) {
+        const long n = std::min(kChunk, K - j0);
+        const double* p0r = phi_re + j0;
+        const double* p0i = phi_im + j0;
+        const double* p1r = p0r + K;
+        const double* p1i = p0i + K;
+        for (long j = 0; j < n; ++j) {
+            const long q = 2 * (j0 + j);
+            const double zr = zz[q], zi = zz[q + 1], gr = s * gg[q], gi = s * gg[q + 1];
+            ar[j] = p0r[j] * zr - p0i[j] * zi + p1r[j] * gr - p1i[j] * gi;
+            ai[j] = p0r[j] * zi + p0i[j] * zr + p1r[j] * gi + p1i[j] * gr;
+        }
+        for (int i = 0; i < nodes; ++i) {
+            const double* pr = phi_re + (i + 1) * K + j0;
+            const double* pi = phi_im + (i + 1) * K + j0;
+            const double* mi_col = mm + 2 * (i * K + j0);
+            const double c = scale[i];
+            for (long j = 0; j < n; ++j) {
+                const double mr = c * mi_col[2 * j], mi = c * mi_col[2 * j + 1];
+                ar[j] += pr[j] * mr - pi[j] * mi;
+                ai[j] += pr[j] * mi + pi[j] * mr;
+            }
+        }
+        for (long j = 0; j < n; ++j) out[2 * (j0 + j)] = ar[j], out[2 * (j0 + j) + 1] = ai[j];
+    }
+}
+
+void combine_portable(long K, int nodes, const double* phi_re, const double* phi_im, const std::complex<double>* z0,
+                      const std::complex<double>* g0, double s, const std::complex<double>* m, const double* scale,
+                      std::complex<double>* z) {
+    combine(K, nodes, phi_re, phi_im, z0, g0, s, m, scale, z);
+}
+
+#if COILSPRING_HAVE_AVX2_PHI
+__attribute__((target("avx2,fma"))) void combine_avx2(long K, int nodes, const double* phi_re, const double* phi_im,
+                                                       const std::complex<double>* z0, const std::complex<double>* g0,
+                                                       double s, const std::complex<double>* m, const double* scale,
+                                                       std::complex<double>* z) {
+    combine(K, nodes, phi_re, phi_im, z0, g0, s, m, scale, z);
+}
+#endif
+
 }  // namespace
+
+void phi_combination(long K, int nodes, const double* phi_re, const double* phi_im, const std::complex<double>* z0,
+                     const std::complex<double>* g0, double s, const std::complex<double>* m, const double* scale,
+                     std::complex<double>* z) {
+#if COILSPRING_HAVE_AVX2_PHI
+    if (supernodal::kernel_isa() != supernodal::KernelIsa::portable)
+        return combine_avx2(K, nodes, phi_re, phi_im, z0, g0, s, m, scale, z);
+#endif
+    combine_portable(K, nodes, phi_re, phi_im, z0, g0, s, m, scale, z);
+}
 
 bool phi_functions_small(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im) {
     if (K < 0 || K > 12) throw std::invalid_argument("phi_functions_small: K must be in 0..12");

@@ -18,4 +18,13 @@ void phi_functions(std::complex<double> z, int K, std::complex<double>* phi);
 // Re z_j < -1/2 (phi_0 = z phi_1 + 1 would then cancel), where phi_functions() is the way.
 bool phi_functions_small(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im);
 
+// The exact propagation over s of K modes from their phi functions (re / im as
+// phi_functions_small() writes them, phi_0 .. phi_nodes):
+//   z_j = phi_0 z0_j + phi_1 s g0_j + sum_i phi_{i+1} scale_i m_ij,
+// m (K x nodes, column-major) the modal interpolant coefficients. Loops over the modes, also
+// compiled for AVX2 + FMA (the kernels' choice).
+void phi_combination(long K, int nodes, const double* phi_re, const double* phi_im, const std::complex<double>* z0,
+                     const std::complex<double>* g0, double s, const std::complex<double>* m, const double* scale,
+                     std::complex<double>* z);
+
 }  // namespace coilspring::detail
