@@ -22,6 +22,7 @@
 
 #include "coilspring/common/errors.hpp"
 #include "dynamics/exact_integrator.hpp"
+#include "dynamics/excursion_bound.hpp"
 #include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
@@ -97,17 +98,10 @@ void ExactIntegrator::bound_intervals(const Eigen::MatrixXd& coeff, const Eigen:
         const double* v = variations_.col(s).data();
         const double hs = h(s);
         double* dev = dev_.data();
-        // Branch-free over the modes (the loop vectorises): a mode with lambda = 0 has
-        // inv_lambda = 0 and rate 0, so its excursion here is h max|f - f0|; its h |f0| is
-        // added below (z' = f: |z(t) - z0| <= h (|f0| + max|f - f0|)).
-        for (Eigen::Index j = 0; j < K; ++j) {  // |e^{lambda r} - 1| |z0 + f0 / lambda| + h max|f - f0|
-            const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
-            const double wr = z0[2 * j] + fr * il[2 * j] - fi * il[2 * j + 1];
-            const double wi = z0[2 * j + 1] + fr * il[2 * j + 1] + fi * il[2 * j];
-            const double excursion = std::min(2.0, speed[j] * hs) * std::sqrt(wr * wr + wi * wi) + hs * v[j];
-            const double dr = z0[2 * j] - ref[2 * j], di = z0[2 * j + 1] - ref[2 * j + 1];
-            dev[j] = std::max(dev[j], std::sqrt(dr * dr + di * di) + excursion);
-        }
+        // |e^{lambda r} - 1| |z0 + f0 / lambda| + h max|f - f0| per mode (excursion_bound.hpp); a
+        // mode with lambda = 0 gets h max|f - f0| there and its h |f0| below (z' = f:
+        // |z(t) - z0| <= h (|f0| + max|f - f0|)).
+        excursion_bound(K, z0, f, g0, il, speed, v, hs, ref, dev);
         for (const Eigen::Index j : cs.static_modes) {
             const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
             const double dr = z0[2 * j] - ref[2 * j], di = z0[2 * j + 1] - ref[2 * j + 1];

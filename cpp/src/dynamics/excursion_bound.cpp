@@ -1,0 +1,56 @@
+#include "dynamics/excursion_bound.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "linalg/supernodal_solve.hpp"
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define COILSPRING_HAVE_AVX2_BOUND 1
+#else
+#define COILSPRING_HAVE_AVX2_BOUND 0
+#endif
+
+namespace coilspring::detail {
+namespace {
+
+// Branch-free over the modes (the loop vectorises): a mode with lambda = 0 has il = 0 and
+// speed 0, so its excursion here is h v_j (the caller adds its h |f0|).
+__attribute__((always_inline)) inline void bound(long K, const double* z0, const double* f, const double* g0,
+                                                 const double* il, const double* speed, const double* v, double h,
+                                                 const double* ref, double* dev) {
+    for (long j = 0; j < K; ++j) {
+        const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
+        const double wr = z0[2 * j] + fr * il[2 * j] - fi * il[2 * j + 1];
+        const double wi = z0[2 * j + 1] + fr * il[2 * j + 1] + fi * il[2 * j];
+        const double excursion = std::min(2.0, speed[j] * h) * std::sqrt(wr * wr + wi * wi) + h * v[j];
+        const double dr = z0[2 * j] - ref[2 * j], di = z0[2 * j + 1] - ref[2 * j + 1];
+        dev[j] = std::max(dev[j], std::sqrt(dr * dr + di * di) + excursion);
+    }
+}
+
+void bound_portable(long K, const double* z0, const double* f, const double* g0, const double* il, const double* speed,
+                    const double* v, double h, const double* ref, double* dev) {
+    bound(K, z0, f, g0, il, speed, v, h, ref, dev);
+}
+
+#if COILSPRING_HAVE_AVX2_BOUND
+__attribute__((target("avx2,fma"))) void bound_avx2(long K, const double* z0, const double* f, const double* g0,
+                                                     const double* il, const double* speed, const double* v, double h,
+                                                     const double* ref, double* dev) {
+    bound(K, z0, f, g0, il, speed, v, h, ref, dev);
+}
+#endif
+
+}  // namespace
+
+void excursion_bound(long K, const double* z0, const double* f, const double* g0, const double* il,
+                     const double* speed, const double* v, double h, const double* ref, double* dev) {
+#if COILSPRING_HAVE_AVX2_BOUND
+    if (supernodal::kernel_isa() != supernodal::KernelIsa::portable)
+        return bound_avx2(K, z0, f, g0, il, speed, v, h, ref, dev);
+#endif
+    bound_portable(K, z0, f, g0, il, speed, v, h, ref, dev);
+}
+
+}  // namespace coilspring::detail
