@@ -252,10 +252,14 @@ void ExactIntegrator::watch_contacts(Eigen::Index steps) {
         for (int c = 0; c < nc_; ++c)
             if (!(slack_(c) > 0.0)) b.watched.push_back(c);
     }
+    // The rows are copied only when the state or the watched set changed: consecutive blocks
+    // usually watch the same contacts, and the copy is strided.
+    if (b.rows_state == cs_ && b.rows_of == b.watched) return;
     const Eigen::Index nw = static_cast<Eigen::Index>(b.watched.size());
     b.watched_rows.resize(2 * nw, 2 * K);
     for (Eigen::Index i = 0; i < nw; ++i)
         b.watched_rows.middleRows(2 * i, 2) = cs_->gaps.middleRows(2 * b.watched[i], 2);
+    b.rows_state = cs_, b.rows_of = b.watched;
 }
 
 // Samples k + 1 .. k + intervals from the block's states at the interval ends.

@@ -213,6 +213,8 @@ private:
         Eigen::MatrixXd motion;      // 3 drives x samples: s, s', s'' at the samples (record_block)
         std::vector<int> watched;    // contacts that may change side in the block
         Eigen::MatrixXd watched_rows; // their gap and rate rows
+        const ContactState* rows_state = nullptr;  // watched_rows are rows_of's rows in this state
+        std::vector<int> rows_of;
         Eigen::MatrixXd running, running_drive;  // free blocks: bounds from the block start after each interval
     } block_;
     Eigen::Index block_intervals_ = 8;       // current block length (adapts to how often events come)
