@@ -87,7 +87,16 @@ void small_sin_cos(double x, double& sn, double& cs) {
     const double a = std::abs(x), x2 = x * x;
     const int first = a <= 0.125 ? 4 : a <= 0.25 ? 3 : a <= 0.5 ? 2 : 0;  // 5, 6, 7 or 9 terms
     double s = 1.0, c = 1.0;
-    for (int k = first; k < 9; ++k) s = 1.0 - x2 * s * kSin[k], c = 1.0 - x2 * c * kCos[k];
+    // The Horner steps from `first` on, unrolled (a loop with a variable start costs as much as
+    // the arithmetic here: two multiply-adds per term).
+#define COILSPRING_TERM(k) s = 1.0 - x2 * s * kSin[k], c = 1.0 - x2 * c * kCos[k]
+    switch (first) {
+        case 0: COILSPRING_TERM(0); COILSPRING_TERM(1); [[fallthrough]];
+        case 2: COILSPRING_TERM(2); [[fallthrough]];
+        case 3: COILSPRING_TERM(3); [[fallthrough]];
+        default: COILSPRING_TERM(4); COILSPRING_TERM(5); COILSPRING_TERM(6); COILSPRING_TERM(7); COILSPRING_TERM(8);
+    }
+#undef COILSPRING_TERM
     sn = x * s, cs = c;
 }
 }  // namespace
