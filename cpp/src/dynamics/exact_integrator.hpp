@@ -43,7 +43,8 @@ public:
         : sys_(system), drives_(drives), contacts_(contacts), options_(options), duration_(duration),
           n_(system.free_count()), m_(system.prescribed_count()), nd_(static_cast<int>(drives.size())),
           nc_(static_cast<int>(contacts.size())), modal_(system, drives, contacts, options.rtol),
-          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()), gap0_(gap_offsets(contacts)) {
+          signals_(modal_.signals()), ap_shape_(modal_.prescribed_gap_shapes()), gap0_(gap_offsets(contacts)),
+          ap_abs_(ap_shape_.cwiseAbs()) {
         motion_.resize(nd_), cached_motion_.resize(nd_);
         value_signal_.assign(nd_, -1);
         for (std::size_t s = 0; s < signals_.size(); ++s)
@@ -258,6 +259,7 @@ private:
     const std::vector<Signal>& signals_;
     const Eigen::MatrixXd& ap_shape_;        // contacts x drives: a_prescribed . shape_d
     const Eigen::VectorXd gap0_;             // contacts: each contact's gap0
+    const Eigen::MatrixXd ap_abs_;           // contacts x drives: |ap_shape_|
     std::vector<double> breakpoints_;        // drive breakpoints inside (0, duration), sorted
 
     std::map<std::vector<char>, std::unique_ptr<ContactState>> states_;

@@ -139,14 +139,19 @@ void ExactIntegrator::contact_slack(const Eigen::VectorXd& dev, const Eigen::Vec
         }
         slack_base_valid_ = true;
     }
+    // slack = base - |a_c . Vq| dev - |ap| dev_drive, the drives' part column by column over
+    // the contacts (a drive without excursion adds nothing).
     slack.resize(nc_);
     small::gemv(cs.gap_abs, dev.data(), slack.data());
-    for (int c = 0; c < nc_; ++c) {
-        slack(c) = -slack(c);
-        for (int d = 0; d < nd_; ++d)
-            if (const double a = std::abs(ap_shape_(c, d)); a != 0.0) slack(c) -= a * dev_drive(d);
-        slack(c) += slack_base_(c);
+    double* out = slack.data();
+    for (int c = 0; c < nc_; ++c) out[c] = -out[c];
+    for (int d = 0; d < nd_; ++d) {
+        const double e = dev_drive(d);
+        if (e == 0.0) continue;
+        const double* a = ap_abs_.col(d).data();
+        for (int c = 0; c < nc_; ++c) out[c] -= a[c] * e;
     }
+    for (int c = 0; c < nc_; ++c) out[c] += slack_base_(c);
 }
 
 bool ExactIntegrator::contacts_stay(const Eigen::VectorXd& dev, const Eigen::VectorXd& dev_drive) {
