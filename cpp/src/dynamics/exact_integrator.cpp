@@ -115,20 +115,25 @@ void ExactIntegrator::enter_state(const Eigen::VectorXd& y) {
         full.unforced = unforced_modes(full, tolerance), full.unforced_tolerance = tolerance;
     const std::vector<char>& unforced = full.unforced;
     const double rest = tolerance * (z_.size() ? std::sqrt(z_.cwiseAbs2().maxCoeff()) : 0.0);
-    std::vector<char> out(z_.size(), 0);
-    std::vector<Eigen::Index> keep;
+    // The key (contacts, modes left out) and the kept modes in members: no allocation per event.
+    restricted_key_.first = active_;
+    std::vector<char>& out = restricted_key_.second;
+    std::vector<Eigen::Index>& keep = kept_modes_;
+    out.assign(z_.size(), 0);
+    keep.clear();
     for (Eigen::Index j = 0; j < z_.size(); ++j) {
         out[j] = unforced[j] && std::norm(z_(j)) <= rest * rest;
         if (!out[j]) keep.push_back(j);
     }
     if (keep.empty() || keep.size() == static_cast<std::size_t>(z_.size())) return;
-    auto key = std::make_pair(active_, out);
-    auto it = restricted_.find(key);
-    if (it == restricted_.end()) it = restricted_.emplace(key, std::make_unique<ContactState>(restricted(full, keep))).first;
+    auto it = restricted_.find(restricted_key_);
+    if (it == restricted_.end())
+        it = restricted_.emplace(restricted_key_, std::make_unique<ContactState>(restricted(full, keep))).first;
     cs_ = it->second.get();
-    Eigen::VectorXcd z(static_cast<Eigen::Index>(keep.size()));
+    Eigen::VectorXcd& z = z_kept_;
+    z.resize(static_cast<Eigen::Index>(keep.size()));
     for (std::size_t k = 0; k < keep.size(); ++k) z(static_cast<Eigen::Index>(k)) = z_(keep[k]);
-    z_ = std::move(z);
+    z_.swap(z);
     modes_left_out_ = static_cast<Eigen::Index>(out.size() - keep.size());
 }
 
@@ -334,7 +339,8 @@ bool ExactIntegrator::hidden_crossing(int c, const StepForcing& f, double& s_new
 }
 
 void ExactIntegrator::switch_state(double t_event) {
-    Eigen::VectorXd y(2 * n_);
+    Eigen::VectorXd& y = y_event_;
+    y.resize(2 * n_);
     small::gemv(cs_->state_reals, as_reals(z_).data(), y.data());
     enter_state(y);
     motion_at(t_event, motion_);

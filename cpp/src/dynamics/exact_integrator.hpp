@@ -266,6 +266,10 @@ private:
     // Restricted states: the start's on the subspace it reaches; the others by (contacts, modes left out).
     std::unique_ptr<ContactState> reached_;
     std::map<std::pair<std::vector<char>, std::vector<char>>, std::unique_ptr<ContactState>> restricted_;
+    std::pair<std::vector<char>, std::vector<char>> restricted_key_;  // enter_state()'s lookup key
+    std::vector<Eigen::Index> kept_modes_;                            // enter_state()'s kept modes
+    Eigen::VectorXcd z_kept_;                                         // enter_state(): z on them
+    Eigen::VectorXd y_event_;                                         // switch_state(): [q; v] at the event
     bool leave_out_rest_ = false;            // run() only: the stepping API keeps every mode
     bool reach_tried_ = false;               // the start's reachable subspace was tried
     Eigen::Index modes_left_out_ = 0;        // by the last entry
