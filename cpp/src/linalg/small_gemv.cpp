@@ -68,6 +68,18 @@ __attribute__((always_inline)) inline void gemv_rows(const double* A, long rows,
         *reinterpret_cast<u*>(y + i) = acc;
         i += V;
     }
+    // The last 1 .. V-1 rows as the block of the last V rows: the rows it computes again come out
+    // bit for bit the same (the same sum in the same order), so storing them again is harmless;
+    // not with Add, which would add y twice.
+    if constexpr (!Add) {
+        if (i < rows && rows >= V) {
+            i = rows - V;
+            v acc = {};
+            for (long j = 0; j < cols; ++j) acc += *reinterpret_cast<const u*>(A + j * lda + i) * x[j];
+            *reinterpret_cast<u*>(y + i) = acc;
+            i = rows;
+        }
+    }
     for (; i < rows; ++i) {
         double acc = Add ? y[i] : 0.0;
         for (long j = 0; j < cols; ++j) acc += A[j * lda + i] * x[j];
