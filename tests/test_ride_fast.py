@@ -5,13 +5,12 @@ the ride) and flexible springs.
 Tolerances. With every interval resolved, both paths take the same steps with the same interpolants; they differ only in the
 order of the floating-point sums (matrix products instead of matrix-vector products), so the
 outputs agree to round-off amplified by the modal basis (condition < 1e8, modal_states.cpp):
-1e-8 = 1e-3 x rtol of each output's magnitude (round-off is relative to the value, and a
-spring's force includes its preload: the chattering bogie's bottom forces range over 7 kN
-about 58 kN), a thousandth of the integrator's own error budget. Where identical springs close
-within round-off of each other, one path may take their closings as one event and the other as
-two (one restart more: 11 against 10, seen once): that too is round-off, within the same bound.
-With free intervals the paths' steps differ and each is exact up to the drive's interpolant:
-rtol x each output's range.
+we require 1e-3 x rtol x the output's range, a thousandth of the integrator's own error budget.
+That premise fails where identical springs close within round-off of each other near grazing
+(an approach rate near zero turns a round-off difference in the gaps into 2e-10 s in the
+closing times): one path may then take the closings as one restart more than the other. The
+step sequences then differ, and each run is exact to the integrator's tolerance, so the two
+agree to rtol x the output's range, as with free intervals.
 """
 import numpy as np
 import pytest
@@ -31,10 +30,10 @@ def _rides(bogie, duration, seed=1, **kw):
     return block, step
 
 
-def _assert_close(a, b, factor, relative_to="range"):
+def _assert_close(a, b, factor):
     for name, x in a.values.items():
         y = b.values[name]
-        scale = max(np.ptp(y) if relative_to == "range" else np.max(np.abs(y)), 1e-300)
+        scale = max(np.ptp(y), 1e-300)
         err = np.max(np.abs(x - y))
         assert err <= factor * RTOL * scale, (name, err / (RTOL * scale))
 
@@ -43,7 +42,7 @@ def test_block_steps_equal_step_by_step_linear_springs():
     bog = Bogie(VehicleParameters(), [linear_block(SPEC) for _ in range(8)])
     block, step = _rides(bog, 2.0)
     assert block.stats["steps"] == step.stats["steps"]
-    _assert_close(block, step, 1e-3, relative_to="magnitude")
+    _assert_close(block, step, 1e-3)
 
 
 @pytest.fixture(scope="module")
@@ -55,8 +54,7 @@ def chattering():
 
 def test_block_steps_equal_step_by_step_with_chattering_contacts(chattering):
     # Every interval resolved in both: the same steps (the blocks' free intervals are tested
-    # over whole blocks, the step-by-step path's interval by interval: their steps may differ),
-    # up to a restart where simultaneous closings are grouped differently (module docstring).
+    # over whole blocks, the step-by-step path's interval by interval: their steps may differ).
     block, step = _rides(chattering, 0.38, free_intervals=False)
     closing = sum(1 for e in step.events if e[2])
     opening = len(step.events) - closing
@@ -66,7 +64,12 @@ def test_block_steps_equal_step_by_step_with_chattering_contacts(chattering):
     t_block = np.array([e[0] for e in block.events])
     t_step = np.array([e[0] for e in step.events])
     assert np.max(np.abs(t_block - t_step)) < 1e-9
-    _assert_close(block, step, 1e-3, relative_to="magnitude")
+    restarts = (block.stats["restarts"], step.stats["restarts"])
+    if restarts[0] == restarts[1]:
+        _assert_close(block, step, 1e-3)
+    else:  # a regrouped near-grazing closing of identical springs (module docstring)
+        assert abs(restarts[0] - restarts[1]) <= 1, restarts
+        _assert_close(block, step, 1.0)
 
 
 def test_block_steps_equal_step_by_step_flexible_springs():
@@ -77,7 +80,7 @@ def test_block_steps_equal_step_by_step_flexible_springs():
     bog = Bogie(VehicleParameters(), [flexible_block(flex) for _ in range(8)])
     block, step = _rides(bog, 0.5)
     assert block.stats["steps"] == step.stats["steps"]
-    _assert_close(block, step, 1e-3, relative_to="magnitude")
+    _assert_close(block, step, 1e-3)
 
 
 def test_free_intervals_block_and_step_by_step_agree_to_rtol(chattering):
