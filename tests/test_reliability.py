@@ -316,8 +316,10 @@ def _interrupt_after(argv, marker, cwd):
 
 
 def test_ctrl_c_during_cpp_work_exits_130_without_traceback(tmp_path):
-    # 2000 s of sweep: about 20 s of exact integration, interrupted 3 s in.
-    code, err = _interrupt_after(["sweep", "--duration", "2000", "--model", "chain"], "", tmp_path)
+    # The flexible spring over 600 s of sweep: its build (about 3 s here) and about 5 s of exact
+    # integration, C++ throughout; interrupted 3 s in. (The chain's 2000 s sweep, used before,
+    # now integrates in 1.8 s: the interrupt could land after the C++ work.)
+    code, err = _interrupt_after(["sweep", "--duration", "600", "--model", "flexible"], "", tmp_path)
     assert code == 130, err
     assert "coilspring: interrupted" in err and "Traceback" not in err
 
