@@ -5,12 +5,6 @@
 
 #include "linalg/supernodal_solve.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define COILSPRING_HAVE_AVX2_BOUND 1
-#else
-#define COILSPRING_HAVE_AVX2_BOUND 0
-#endif
-
 namespace coilspring::detail {
 namespace {
 
@@ -34,7 +28,7 @@ void bound_portable(long K, const double* z0, const double* f, const double* g0,
     bound(K, z0, f, g0, il, speed, v, h, ref, dev);
 }
 
-#if COILSPRING_HAVE_AVX2_BOUND
+#if COILSPRING_HAVE_VECTOR_VARIANTS
 __attribute__((target("avx2,fma"))) void bound_avx2(long K, const double* z0, const double* f, const double* g0,
                                                      const double* il, const double* speed, const double* v, double h,
                                                      const double* ref, double* dev) {
@@ -46,8 +40,8 @@ __attribute__((target("avx2,fma"))) void bound_avx2(long K, const double* z0, co
 
 void excursion_bound(long K, const double* z0, const double* f, const double* g0, const double* il,
                      const double* speed, const double* v, double h, const double* ref, double* dev) {
-#if COILSPRING_HAVE_AVX2_BOUND
-    if (supernodal::kernel_isa() != supernodal::KernelIsa::portable)
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+    if (supernodal::avx2_variants())
         return bound_avx2(K, z0, f, g0, il, speed, v, h, ref, dev);
 #endif
     bound_portable(K, z0, f, g0, il, speed, v, h, ref, dev);

@@ -127,7 +127,7 @@ void ExactIntegrator::contact_slack(const Eigen::VectorXd& dev, const Eigen::Vec
             double side = active_[c] ? -gaps_start_(2 * c) : gaps_start_(2 * c);
             double scale = slack_base_(c) + std::abs(contacts_[c].gap0);
             for (int d = 0; d < nd_; ++d) {
-                const double a = std::abs(ap_shape_(c, d));
+                const double a = ap_abs_(c, d);
                 if (a == 0.0) continue;
                 // No order-0 interpolant of this drive to bound its motion by: the contact is not
                 // provably clear.

@@ -6,13 +6,6 @@
 
 #include "linalg/supernodal_solve.hpp"
 
-// The AVX2 variant needs GCC's target attribute (as linalg/small_gemv.cpp).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define COILSPRING_HAVE_AVX2_PHI 1
-#else
-#define COILSPRING_HAVE_AVX2_PHI 0
-#endif
-
 namespace coilspring::detail {
 
 void phi_functions(std::complex<double> z, int K, std::complex<double>* phi) {
@@ -115,7 +108,7 @@ bool phi_small_portable(const std::complex<double>* lambda, long count, double s
     return phi_small(lambda, count, s, K, re, im);
 }
 
-#if COILSPRING_HAVE_AVX2_PHI
+#if COILSPRING_HAVE_VECTOR_VARIANTS
 __attribute__((target("avx2,fma"))) bool phi_small_avx2(const std::complex<double>* lambda, long count, double s, int K,
                                                          double* re, double* im) {
     return phi_small(lambda, count, s, K, re, im);
@@ -167,7 +160,7 @@ void combine_portable(long K, int nodes, const double* phi_re, const double* phi
     combine(K, nodes, phi_re, phi_im, z0, g0, s, m, scale, z);
 }
 
-#if COILSPRING_HAVE_AVX2_PHI
+#if COILSPRING_HAVE_VECTOR_VARIANTS
 __attribute__((target("avx2,fma"))) void combine_avx2(long K, int nodes, const double* phi_re, const double* phi_im,
                                                        const std::complex<double>* z0, const std::complex<double>* g0,
                                                        double s, const std::complex<double>* m, const double* scale,
@@ -181,8 +174,8 @@ __attribute__((target("avx2,fma"))) void combine_avx2(long K, int nodes, const d
 void phi_combination(long K, int nodes, const double* phi_re, const double* phi_im, const std::complex<double>* z0,
                      const std::complex<double>* g0, double s, const std::complex<double>* m, const double* scale,
                      std::complex<double>* z) {
-#if COILSPRING_HAVE_AVX2_PHI
-    if (supernodal::kernel_isa() != supernodal::KernelIsa::portable)
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+    if (supernodal::avx2_variants())
         return combine_avx2(K, nodes, phi_re, phi_im, z0, g0, s, m, scale, z);
 #endif
     combine_portable(K, nodes, phi_re, phi_im, z0, g0, s, m, scale, z);
@@ -190,8 +183,8 @@ void phi_combination(long K, int nodes, const double* phi_re, const double* phi_
 
 bool phi_functions_small(const std::complex<double>* lambda, long count, double s, int K, double* re, double* im) {
     if (K < 0 || K > 12) throw std::invalid_argument("phi_functions_small: K must be in 0..12");
-#if COILSPRING_HAVE_AVX2_PHI
-    if (supernodal::kernel_isa() != supernodal::KernelIsa::portable) return phi_small_avx2(lambda, count, s, K, re, im);
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+    if (supernodal::avx2_variants()) return phi_small_avx2(lambda, count, s, K, re, im);
 #endif
     return phi_small_portable(lambda, count, s, K, re, im);
 }

@@ -2,12 +2,6 @@
 
 #include "linalg/supernodal_solve.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define COILSPRING_HAVE_AVX2_GEMV 1
-#else
-#define COILSPRING_HAVE_AVX2_GEMV 0
-#endif
-
 namespace coilspring::small {
 namespace {
 
@@ -92,7 +86,7 @@ void gemv_portable(const double* A, long rows, long cols, long lda, const double
     gemv_rows<2, Add>(A, rows, cols, lda, x, y);
 }
 
-#if COILSPRING_HAVE_AVX2_GEMV
+#if COILSPRING_HAVE_VECTOR_VARIANTS
 // The 4-wide vectors stay inside this function (never passed across an ABI boundary).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -106,8 +100,8 @@ __attribute__((target("avx2,fma"))) void gemv_avx2(const double* A, long rows, l
 
 template <bool Add>
 void dispatch(const Eigen::Ref<const Eigen::MatrixXd>& A, const double* x, double* y) {
-#if COILSPRING_HAVE_AVX2_GEMV
-    if (supernodal::kernel_isa() != supernodal::KernelIsa::portable)
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+    if (supernodal::avx2_variants())
         return gemv_avx2<Add>(A.data(), A.rows(), A.cols(), A.outerStride(), x, y);
 #endif
     gemv_portable<Add>(A.data(), A.rows(), A.cols(), A.outerStride(), x, y);

@@ -10,12 +10,9 @@
 
 // Compiled for AVX-512 and AVX2 as well as the baseline x86-64 the library is built for; the
 // variant is chosen once at run time from the CPU (and COILSPRING_KERNELS, see the header).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define COILSPRING_HAVE_VECTOR_VARIANTS 1
+#if COILSPRING_HAVE_VECTOR_VARIANTS
 // The 8-wide row vectors are passed between inlined helpers only, never across an ABI boundary.
 #pragma GCC diagnostic ignored "-Wpsabi"
-#else
-#define COILSPRING_HAVE_VECTOR_VARIANTS 0
 #endif
 
 namespace coilspring::supernodal {

@@ -12,6 +12,15 @@
 // to the memory bandwidth (each solve reads the factors twice, 140 MB at about 11 GB/s).
 #include <cholmod.h>
 
+// Whether AVX2 / AVX-512 variants can be compiled next to the baseline x86-64 the library is
+// built for (GCC's target attribute): the sparse solve kernels here and the exact integrator's
+// small loops (small_gemv.cpp, phi_functions.cpp, excursion_bound.cpp) follow kernel_isa().
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define COILSPRING_HAVE_VECTOR_VARIANTS 1
+#else
+#define COILSPRING_HAVE_VECTOR_VARIANTS 0
+#endif
+
 namespace coilspring::supernodal {
 
 constexpr int kWidth = 8;
@@ -26,6 +35,8 @@ const char* kernel_isa_name(KernelIsa isa);
 KernelIsa kernel_isa();
 // Switches the kernels for later solves (tests); false, and no change, when the CPU lacks it.
 bool select_kernel_isa(KernelIsa isa);
+// True when the small loops with only an AVX2 + FMA variant besides the baseline take it.
+inline bool avx2_variants() { return kernel_isa() != KernelIsa::portable; }
 
 // Y <- L^-1 Y, Y: L.n rows x width, row-major; width kWidth or 1 (InvalidParameter otherwise).
 void forward(const cholmod_factor& L, double* Y, int width);
