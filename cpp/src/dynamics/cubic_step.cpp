@@ -2,9 +2,11 @@
 // whose drives are cubics given by their Hermite end data. The cubic is known in closed form,
 // so the drives are not sampled and its interpolant needs no check; the exact propagation of
 // each contact state over the step (or over a resolving substep) is one cached CubicWeights
-// (modal_states.hpp), z1 = e^{lambda h} z0 + constant + data . (x0, v0, x1, v1). A substep over
-// which a contact changes side (end signs, or the Hermite cubic of its gap dipping across) is
-// handed to the general advance(), which locates the events on the exact solution.
+// (modal_states.hpp), z1 = e^{lambda h} z0 + constant + data . (x0, v0, x1, v1). A step that a
+// bound from its start proves free of contact changes is taken whole without its gaps (free
+// steps, free_steps.cpp). A substep over which a contact changes side (end signs, or the
+// Hermite cubic of its gap dipping across) is handed to the general advance(), which locates
+// the events on the exact solution.
 #include <cmath>
 #include <complex>
 #include <vector>
@@ -78,23 +80,7 @@ bool ExactIntegrator::step_clear(double h) {
         const double margin = clear_error_(c) + 1e-12 * (std::abs(p.g0) + std::abs(p.g1) + std::abs(p.d0) + std::abs(p.d1));
         // The cheap lower bound first: most contacts are far from their other side and pass on it.
         if (p.lower_bound() > margin) continue;
-        // The cubic's minimum on [0, 1]: at an end or where p' = 0.
-        double low = std::min(p.g0, p.g1);
-        const double A = 6.0 * p.g0 + 3.0 * p.d0 - 6.0 * p.g1 + 3.0 * p.d1,
-                     Bq = -6.0 * p.g0 - 4.0 * p.d0 + 6.0 * p.g1 - 2.0 * p.d1, C = p.d0;
-        const auto consider = [&](double x) {
-            if (x > 0.0 && x < 1.0) low = std::min(low, p(x));
-        };
-        if (A != 0.0) {
-            const double disc = Bq * Bq - 4.0 * A * C;
-            if (disc >= 0.0) {
-                const double r = std::sqrt(disc);
-                consider((-Bq - r) / (2.0 * A)), consider((-Bq + r) / (2.0 * A));
-            }
-        } else if (Bq != 0.0) {
-            consider(-C / Bq);
-        }
-        if (!(low > margin)) return false;
+        if (!(p.minimum() > margin)) return false;
     }
     return true;
 }
@@ -143,6 +129,24 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
     std::vector<MotionSample>&start = cubic_start_, &end = cubic_end_;
     start.resize(nd_), end.resize(nd_);
     sample(0.0, start);
+    // The whole step in one exact propagation (into z_end_), and taking it.
+    const auto make_whole_step = [&] {
+        sample(1.0, end);
+        propagate_cubic(cubic_for(*cs_, h, 1), start, end, z_end_);
+    };
+    const auto take_whole_step = [&] {
+        ++stats_.steps;
+        stats_.last_step = h;
+        z_.swap(z_end_);
+        sample(1.0, cached_motion_);
+        cached_t_ = t0 + h;
+    };
+    if (nc_ && options_.free_intervals && free_step(h)) {  // no contact can change side: no gaps needed (free_steps.cpp)
+        ++free_steps_;
+        make_whole_step();
+        end_gaps_.cs = nullptr;
+        return take_whole_step();
+    }
     if (nc_) {
         if (end_gaps_.match(cs_, z_, start)) gaps_start_ = end_gaps_.gaps;
         else gap_values(z_, start, gaps_start_);
@@ -151,17 +155,11 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
     int substeps = nc_ ? resolving(h) : 1;
     if (substeps > 1) {
         // One step over the whole of h when the gap bound shows that no contact can change side.
-        sample(1.0, end);
-        const CubicWeights& w = cubic_for(*cs_, h, 1);
-        Eigen::VectorXcd& z1 = z_end_;
-        propagate_cubic(w, start, end, z1);
-        gap_values(z1, end, gaps_end_);
+        make_whole_step();
+        gap_values(z_end_, end, gaps_end_);
         if (step_clear(h)) {
-            ++stats_.steps;
-            stats_.last_step = h;
-            z_.swap(z1), gaps_start_.swap(gaps_end_);
-            sample(1.0, cached_motion_);
-            cached_t_ = t0 + h;
+            take_whole_step();
+            gaps_start_.swap(gaps_end_);
             end_gaps_.keep(cs_, z_, cached_motion_, gaps_start_);
             return;
         }

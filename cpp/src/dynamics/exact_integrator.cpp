@@ -514,6 +514,7 @@ void ExactIntegrator::finish_interval(double tk, double tk1, double dt, int firs
 void ExactIntegrator::begin(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                             const std::vector<char>& active) {
     active_ = active;
+    free_steps_ = 0;
     Eigen::VectorXd y(2 * n_);
     y << q, v;
     enter_state(y);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "coilspring/dynamics/dynamics.hpp"
+#include "dynamics/cubic_minimum.hpp"
 #include "dynamics/modal_states.hpp"
 
 namespace coilspring::detail {
@@ -75,6 +76,7 @@ public:
     std::size_t event_count() const { return events_.size(); }
     void clear_events() { events_.clear(); }
     const IntegratorStats& stats() const { return stats_; }
+    long free_steps() const { return free_steps_; }  // step_cubic()'s free steps since begin()
     void motion_changed() { cached_t_ = std::numeric_limits<double>::quiet_NaN(); }
 
 private:
@@ -136,6 +138,9 @@ private:
         double lower_bound() const {
             return std::min(g0, g1) - 4.0 / 27.0 * (std::max(0.0, -d0) + std::max(0.0, d1));
         }
+        double minimum() const {  // on [0, 1], from the cubic's monomial coefficients
+            return cubic_minimum(g0, d0, -3.0 * g0 - 2.0 * d0 + 3.0 * g1 - d1, 2.0 * g0 + d0 - 2.0 * g1 + d1);
+        }
     };
     // Contact c's gap over the step as the Hermite cubic through its value and rate at both
     // ends, in x = time / h and signed so that it is > 0 on the contact's old side.
@@ -190,6 +195,13 @@ private:
     // over intervals 0..i.
     void bound_intervals(const Eigen::MatrixXd& coeff, const Eigen::VectorXd& h, const Eigen::MatrixXcd& z,
                          Eigen::Index intervals, int S, Eigen::MatrixXd& running, Eigen::MatrixXd& running_drive);
+    // Free steps of step_cubic() (free_steps.cpp): true when the step from z_ with the drives'
+    // cubic cubic_ provably leaves every contact on its side, from the quasi-static gap over the
+    // step and a bound of the dynamic rest; from the step's start alone, no gap evaluated.
+    bool free_step(double h);
+    long free_steps_ = 0;
+    void prepare_free_steps(ContactState& cs, double h) const;  // the ContactState::free_* data for steps h
+    Eigen::VectorXd free_u_abs_, free_signal_, free_abs_, free_w_, free_dynamic_;
     // Per contact, its distance from zero at the current start (z_, gaps_start_) less its
     // excursion bound from dev and dev_drive and a round-off margin: > 0 when it provably stays
     // on its side.

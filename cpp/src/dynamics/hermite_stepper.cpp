@@ -155,6 +155,8 @@ const std::vector<char>& HermiteStepper::active_contacts() const { return impl_-
 long HermiteStepper::contact_events() const {
     return impl_->events;
 }
+void HermiteStepper::set_free_steps(bool on) { impl_->options.free_intervals = on; }
+long HermiteStepper::free_steps() const { return impl_->integrator->free_steps(); }
 
 StepperState HermiteStepper::state() const {
     const Impl& I = *impl_;

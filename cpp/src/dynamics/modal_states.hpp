@@ -67,6 +67,13 @@ struct ContactState {
     Eigen::VectorXd lambda4;                 // |lambda|^4
     Eigen::VectorXd lambda_abs;              // |lambda|
     std::vector<Eigen::Index> static_modes;  // the modes with lambda = 0
+    // The free steps' bound (free_steps.cpp), for caller's steps of length free_h: contact c's
+    // gap with every mode at its quasi-static point z = -f / lambda is static_gap0(c) plus a
+    // linear function of the drives (free_signal_map); |gap0| + |static_gap0| for the
+    // round-off margin, 1 / |lambda|. Filled on first use (ExactIntegrator::prepare_free_steps).
+    double free_h = 0.0;
+    Eigen::MatrixXd free_signal_map, free_abs_map;
+    Eigen::VectorXd static_gap0, static_gap0_abs, inv_lambda_abs;
     std::vector<char> unforced;              // unforced_modes(*this, unforced_tolerance), made on first use
     double unforced_tolerance = -1.0;
     bool stable = false;                     // every Re lambda <= 0

@@ -179,7 +179,8 @@ struct SimulationOptions {
     bool block_steps = true;
     // Method::exact with contacts: an output interval in which no contact can change side (a
     // bound on every gap's excursion proves it) takes the drive's steps instead of steps that
-    // resolve the fastest mode (docs/chain.md, "Free intervals"); false: always resolved.
+    // resolve the fastest mode (docs/chain.md, "Free intervals"); false: always resolved. The
+    // force element's stepper (HermiteStepper::set_free_steps) uses it for its free steps.
     bool free_intervals = true;
     // Method::exact: the modes that neither the drives nor the start excite (identical springs
     // in parallel: their differences) are left out while they stay at rest (docs/chain.md,

@@ -53,6 +53,11 @@ public:
     Eigen::VectorXd free_velocity() const;
     const std::vector<char>& active_contacts() const;
     long contact_events() const;         // since start()
+    // Free steps (docs/fmu.md, "Free steps"): a step in which a bound from its start proves
+    // that no contact can change side is taken whole without evaluating the gaps. Off: every
+    // step is checked through its gaps (for checks; the results agree to round-off).
+    void set_free_steps(bool on);
+    long free_steps() const;             // steps taken free since start()
 
     StepperState state() const;
     void set_state(const StepperState& s);  // throws InvalidParameter when it does not fit
