@@ -263,6 +263,7 @@ double ExactIntegrator::gap_of(int c, const Eigen::VectorXcd& z, const std::vect
 double ExactIntegrator::gap_at(int c, const StepForcing& f, double s, double& rate) {
     Eigen::VectorXcd& z = z_probe_;
     propagate(z_, f, s, z);
+    probe_s_ = s, probe_serial_ = f.serial;
     motion_at(f.t0 + s, motion_);
     ++stats_.root_evaluations;
     return gap_of(c, z, motion_, rate);
@@ -357,6 +358,7 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
     while (t < t1) {
         const double h = t1 - t;
         const StepForcing& f = forcing(t, t1);
+        probe_serial_ = -1;  // z_probe_ is of no use from here (z_ may have changed)
         const bool on_grid = grid && t == t0;
         // With contacts, a gap can only be followed (end signs, Hermite check) if the step
         // resolves the state's fastest mode: a longer step could pass a whole contact unseen.
@@ -416,7 +418,9 @@ bool ExactIntegrator::advance(double t0, double t1, bool grid, int substeps, dou
         located[first.contact] = 1;
         for (bool earlier = true; earlier;) {
             earlier = false;
-            propagate(z_, f, s_event, z_event_);
+            // The last location ended where the event is, usually: its state is z_probe_.
+            if (probe_serial_ == f.serial && probe_s_ == s_event) z_event_.swap(z_probe_), probe_serial_ = -1;
+            else propagate(z_, f, s_event, z_event_);
             motion_at(t + s_event, motion_);
             gap_values(z_event_, motion_, gaps_event_);
             for (const Crossing& x : candidates_) {

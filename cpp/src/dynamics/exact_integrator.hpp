@@ -299,6 +299,8 @@ private:
     long step_modal_serial_ = -1;
     const ContactState* step_modal_cs_ = nullptr;
     Eigen::VectorXcd z_end_, z_event_, z_probe_;   // z_probe_: gap_at()'s state
+    double probe_s_ = 0.0;                         // z_probe_ is z at probe_s_ into the step of forcing serial probe_serial_
+    long probe_serial_ = -1;                       // (-1: none)
     Eigen::MatrixXd clear_forcing_;   // step_clear(): the modal forcing's derivatives at the start (2K x 4)
     Eigen::MatrixXd clear_derivatives_;  // step_clear(): each signal's derivatives 0..3 (signals x 4)
     Eigen::VectorXd clear_error_;     // step_clear(): each gap's interpolation error bound
