@@ -64,6 +64,7 @@ ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Driv
         C_tilde_ = 0.5 * (C_tilde_ + C_tilde_.transpose()).eval();
         contact_tilde_.resize(n_, nc_);
         for (int c = 0; c < nc_; ++c) contact_tilde_.col(c) = L.solve(contacts_[c].a_free);
+        inverse_LT_ = mass_.matrixU().solve(Eigen::MatrixXd::Identity(n_, n_));
     }
     ap_shape_.setZero(nc_, nd_);
     contact_rows_.resize(nc_, n_);
@@ -111,19 +112,32 @@ void ModalSystem::make_signals(double rtol) {
 }
 
 Eigen::MatrixXcd ModalSystem::l1_orthogonal_rows(const Eigen::MatrixXcd& V) const {
+    const Eigen::Index n = n_;
+    return l1_orthogonal_rows(V.topRows(n).real(), V.topRows(n).imag(), V.bottomRows(n).real(), V.bottomRows(n).imag());
+}
+
+Eigen::MatrixXcd ModalSystem::l1_orthogonal_rows(const Eigen::MatrixXd& Xr, const Eigen::MatrixXd& Xi, const Eigen::MatrixXd& Yr,
+                                                 const Eigen::MatrixXd& Yi) const {
     // A = -L1^-1 L0 with the symmetric L1 = [[C, M], [M, 0]], L0 = [[K_A, 0], [0, -M]]: the
-    // eigenvectors are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
-    // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V. L1 v of every mode in three products.
-    const Eigen::Index n = n_, K = V.cols();
-    const Eigen::MatrixXcd X = V.topRows(n), Y = V.bottomRows(n);
-    Eigen::MatrixXcd top = real_times(sys_.C_ff, X) + real_times(sys_.M_ff, Y), bottom = real_times(sys_.M_ff, X);
+    // eigenvectors v = [x; y] are L1-orthogonal (v_i^T L1 v_j = 0), so row j of V^-1 is
+    // (L1 v_j)^T / (v_j^T L1 v_j), without inverting V. L1 v = [C x + M y; M x] of every mode
+    // in six real products.
+    const Eigen::Index n = n_, K = Xr.cols();
+    const Eigen::MatrixXd top_r = times(sys_.C_ff, Xr) + times(sys_.M_ff, Yr), top_i = times(sys_.C_ff, Xi) + times(sys_.M_ff, Yi);
+    const Eigen::MatrixXd bottom_r = times(sys_.M_ff, Xr), bottom_i = times(sys_.M_ff, Xi);
     Eigen::MatrixXcd Vinv(K, 2 * n);
     for (Eigen::Index k = 0; k < K; ++k) {
-        // v^T L1 v, no conjugate; one division per mode, not per entry
-        const cplx d = X.col(k).cwiseProduct(top.col(k)).sum() + Y.col(k).cwiseProduct(bottom.col(k)).sum();
-        const cplx inverse = 1.0 / d;
-        Vinv.row(k).head(n) = top.col(k).transpose() * inverse;
-        Vinv.row(k).tail(n) = bottom.col(k).transpose() * inverse;
+        // d = v^T L1 v, no conjugate; one division per mode, not per entry
+        double dr = 0.0, di = 0.0;
+        for (Eigen::Index i = 0; i < n; ++i) {
+            dr += Xr(i, k) * top_r(i, k) - Xi(i, k) * top_i(i, k) + Yr(i, k) * bottom_r(i, k) - Yi(i, k) * bottom_i(i, k);
+            di += Xr(i, k) * top_i(i, k) + Xi(i, k) * top_r(i, k) + Yr(i, k) * bottom_i(i, k) + Yi(i, k) * bottom_r(i, k);
+        }
+        const double norm = dr * dr + di * di, ir = dr / norm, ii = -di / norm;  // 1 / d
+        for (Eigen::Index i = 0; i < n; ++i) {
+            Vinv(k, i) = cplx(top_r(i, k) * ir - top_i(i, k) * ii, top_r(i, k) * ii + top_i(i, k) * ir);
+            Vinv(k, n + i) = cplx(bottom_r(i, k) * ir - bottom_i(i, k) * ii, bottom_r(i, k) * ii + bottom_i(i, k) * ir);
+        }
     }
     return Vinv;
 }
@@ -147,16 +161,23 @@ bool ModalSystem::undamped_path(const std::vector<char>& active, Modes& modes) c
     Eigen::MatrixXd K_tilde = K_tilde_;
     for (int c = 0; c < nc_; ++c)
         if (active[c]) K_tilde.noalias() += contacts_[c].stiffness * contact_tilde_.col(c) * contact_tilde_.col(c).transpose();
-    Eigen::MatrixXcd shapes;
-    if (!underdamped_modes(K_tilde, C_tilde_, kResidual, modes.lambda, shapes)) return false;
-    Eigen::MatrixXd q_re = shapes.real(), q_im = shapes.imag();  // q = L^-T x
-    mass_.matrixU().solveInPlace(q_re);
-    mass_.matrixU().solveInPlace(q_im);
+    FactoredModes f;
+    if (!underdamped_modes(K_tilde, C_tilde_, kResidual, f)) return false;
+    // x = L^-T U X (q = U X in the mass-normalised coordinates): P = L^-T U, then real products.
+    Eigen::MatrixXd P(n, n), X_re(n, n), X_im(n, n);
+    small::gemm(P, inverse_LT_, f.U);
+    small::gemm(X_re, P, f.X_re);
+    small::gemm(X_im, P, f.X_im);
+    modes.lambda = f.lambda;
+    // y = lambda x, column by column
+    const Eigen::ArrayXd lr = f.lambda.real(), li = f.lambda.imag();
+    const Eigen::MatrixXd Y_re = (X_re.array().rowwise() * lr.transpose() - X_im.array().rowwise() * li.transpose()).matrix();
+    const Eigen::MatrixXd Y_im = (X_im.array().rowwise() * lr.transpose() + X_re.array().rowwise() * li.transpose()).matrix();
     modes.V.resize(2 * n, n);
-    modes.V.topRows(n).real() = q_re, modes.V.topRows(n).imag() = q_im;
-    modes.V.bottomRows(n) = modes.V.topRows(n) * modes.lambda.asDiagonal();
+    modes.V.topRows(n).real() = X_re, modes.V.topRows(n).imag() = X_im;
+    modes.V.bottomRows(n).real() = Y_re, modes.V.bottomRows(n).imag() = Y_im;
     modes.weight.assign(n, 2.0);
-    modes.Vinv = l1_orthogonal_rows(modes.V);
+    modes.Vinv = l1_orthogonal_rows(X_re, X_im, Y_re, Y_im);
     modes.states = 2 * n;
     return biorthogonal(modes.Vinv, modes.V);
 }

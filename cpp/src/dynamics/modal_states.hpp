@@ -111,6 +111,9 @@ private:
     void make_signals(double rtol);
     // Rows of V^-1 for eigenvectors V (2n x kept) of a system with C symmetric.
     Eigen::MatrixXcd l1_orthogonal_rows(const Eigen::MatrixXcd& V) const;
+    // The same from V's displacement rows X and velocity rows Y as real and imaginary parts.
+    Eigen::MatrixXcd l1_orthogonal_rows(const Eigen::MatrixXd& X_re, const Eigen::MatrixXd& X_im, const Eigen::MatrixXd& Y_re,
+                                        const Eigen::MatrixXd& Y_im) const;
     // A contact state's kept modes (one of each conjugate pair, weight 2, and every real mode,
     // weight 1): eigenvalues, eigenvectors V (2n x kept) of the state matrix itself, the rows of
     // V^-1 that propagate them, and the dimension of the subspace they span.
@@ -137,6 +140,7 @@ private:
     bool symmetric_ = false;                 // K and C symmetric: the undamped-mode path may apply
     Eigen::MatrixXd K_tilde_, C_tilde_;      // with symmetric_: L^-1 K L^-T, L^-1 C L^-T (M = L L^T)
     Eigen::MatrixXd contact_tilde_;          // with symmetric_: L^-1 a_c per contact (columns)
+    Eigen::MatrixXd inverse_LT_;             // with symmetric_: L^-T (x = L^-T x~)
     Eigen::MatrixXd ap_shape_;               // contacts x drives: a_prescribed . shape_d
     Eigen::MatrixXd contact_rows_;           // contacts x free DOFs: a_free^T (the gaps' free part)
     // Made once for every contact state (build()): M^-1 C, M^-1 K, M^-1 a_c (columns), M^-1 of

@@ -123,6 +123,16 @@ bool ritz_step(const std::vector<int>& members, const Eigen::VectorXd& w2, Eigen
 
 bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, double tolerance, Eigen::VectorXcd& lambda,
                        Eigen::MatrixXcd& shapes) {
+    FactoredModes modes;
+    if (!underdamped_modes(K, C, tolerance, modes)) return false;
+    lambda = std::move(modes.lambda);
+    shapes.resize(modes.U.rows(), modes.U.cols());
+    shapes.real() = modes.U * modes.X_re;
+    shapes.imag() = modes.U * modes.X_im;
+    return true;
+}
+
+bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, double tolerance, FactoredModes& modes) {
     const Eigen::Index n = K.rows();
     if (n == 0) return false;
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> undamped(K);
@@ -130,7 +140,11 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
     const Eigen::VectorXd& w2 = undamped.eigenvalues();
     const Eigen::MatrixXd& U = undamped.eigenvectors();
     if (!(w2.minCoeff() > 0.0)) return false;  // a free body or unstable: the general solver says so
-    const Eigen::MatrixXd D = U.transpose() * C * U;
+    // D = U^T C U by the small-product kernel (Eigen's general product costs more at this size).
+    Eigen::MatrixXd CU(n, n), D(n, n);
+    small::gemm(CU, C, U);
+    small::gemm(D, U.transpose(), CU);
+    Eigen::VectorXcd& lambda = modes.lambda;
     const Eigen::VectorXd d = D.diagonal();
     lambda.resize(n);
     for (Eigen::Index k = 0; k < n; ++k) {
@@ -144,7 +158,9 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
     const Eigen::VectorXd row_size = D.cwiseAbs().rowwise().sum();
 
     // The shapes X and D X as real and imaginary parts: the products stay real.
-    Eigen::MatrixXd Xr = Eigen::MatrixXd::Identity(n, n), Xi = Eigen::MatrixXd::Zero(n, n);
+    Eigen::MatrixXd& Xr = modes.X_re;
+    Eigen::MatrixXd& Xi = modes.X_im;
+    Xr.setIdentity(n, n), Xi.setZero(n, n);
     Eigen::MatrixXd Wr = D, Wi = Eigen::MatrixXd::Zero(n, n);
     for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
         // Jacobi sweep: row j of column k from the others (rows inside k's cluster are Ritz's).
@@ -207,9 +223,7 @@ bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, doubl
         }
         if (!std::isfinite(worst)) return false;
         if (worst <= tolerance * tolerance) {
-            shapes.resize(n, n);
-            shapes.real() = U * Xr;
-            shapes.imag() = U * Xi;
+            modes.U = U;
             return true;
         }
     }

@@ -17,4 +17,13 @@ namespace coilspring::detail {
 bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, double tolerance, Eigen::VectorXcd& lambda,
                        Eigen::MatrixXcd& shapes);
 
+// The same, with the shapes left factored as U (X_re + i X_im): U the undamped modes (K's
+// orthonormal eigenvectors), X the shapes in them. The caller multiplies U by what it needs
+// first (the contact states: L^-T U) and takes real products only.
+struct FactoredModes {
+    Eigen::VectorXcd lambda;
+    Eigen::MatrixXd U, X_re, X_im;
+};
+bool underdamped_modes(const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, double tolerance, FactoredModes& modes);
+
 }  // namespace coilspring::detail
