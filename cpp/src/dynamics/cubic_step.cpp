@@ -102,6 +102,7 @@ void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0,
     motion_changed();
     // p_d(sigma) = c0 + c1 sigma + c2 sigma^2 + c3 sigma^3 with sigma = (t - t0) / h.
     cubic_.resize(4, nd_);
+    cubic_t0_ = t0, cubic_h_ = h;
     for (int d = 0; d < nd_; ++d) {
         const double a = x0(d), b = h * v0(d), e = x1(d), f = h * v1(d);
         cubic_(0, d) = a, cubic_(1, d) = b, cubic_(2, d) = -3.0 * a - 2.0 * b + 3.0 * e - f;

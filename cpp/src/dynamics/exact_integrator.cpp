@@ -147,6 +147,7 @@ void ExactIntegrator::motion_at(double t, std::vector<MotionSample>& out) {
 }
 
 const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
+    if (cubic_drives_) return cubic_forcing(t0, t1);
     const double h = t1 - t0;
     const Interpolation& I = interpolation();
     const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
@@ -189,6 +190,33 @@ const StepForcing& ExactIntegrator::forcing(double t0, double t1) {
         }
         const double exact = m[kNodes * stride];
         f.error_ratio = std::max(f.error_ratio, std::abs(p - exact) / std::max(signal.tolerance, 1e-300));
+    }
+    return f;
+}
+
+// step_cubic()'s drives are the cubics p_d(sigma) = sum_j cubic_(j, d) sigma^j, sigma = (t - T) / H
+// over its step [T, T + H]: over [t0, t1] (h = t1 - t0, r = (t - t0) / h) signal (d, o) =
+// H^-o p_d^(o)(sigma_0 + rho r), rho = h / H, has the monomial coefficients
+// c_i = H^-o rho^i p_d^(o + i)(sigma_0) / i!: exact, no nodes sampled, nothing to check.
+const StepForcing& ExactIntegrator::cubic_forcing(double t0, double t1) {
+    const double h = t1 - t0, H = cubic_h_, sigma0 = (t0 - cubic_t0_) / H, rho = h / H;
+    const Eigen::Index ns = static_cast<Eigen::Index>(signals_.size());
+    StepForcing& f = step_;
+    f.t0 = t0, f.h = h, f.error_ratio = 0.0, ++f.serial;
+    f.coeff.setZero(kNodes * ns);
+    for (Eigen::Index s = 0; s < ns; ++s) {
+        const int d = signals_[s].drive, o = signals_[s].order;
+        const double c1 = cubic_(1, d), c2 = cubic_(2, d), c3 = cubic_(3, d);
+        // taylor[j] = p^(j)(sigma_0) / j!, so c_i = H^-o rho^i taylor[o + i] (o + i)! / i!
+        const double taylor[4] = {cubic_(0, d) + sigma0 * (c1 + sigma0 * (c2 + sigma0 * c3)),
+                                  c1 + sigma0 * (2.0 * c2 + 3.0 * sigma0 * c3), c2 + 3.0 * sigma0 * c3, c3};
+        double rho_i = 1.0;
+        for (int k = 0; k < o; ++k) rho_i /= H;  // H^-o rho^i, from i = 0
+        for (int i = 0; i + o < 4; ++i, rho_i *= rho) {
+            double falling = 1.0;  // (o + i)! / i!
+            for (int k = i + 1; k <= o + i; ++k) falling *= k;
+            f.coeff(i * ns + s) = rho_i * falling * taylor[o + i];
+        }
     }
     return f;
 }

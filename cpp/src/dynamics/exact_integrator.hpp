@@ -101,6 +101,7 @@ private:
     }
     void motion_at(double t, std::vector<MotionSample>& out);
     const StepForcing& forcing(double t0, double t1);
+    const StepForcing& cubic_forcing(double t0, double t1);  // forcing() of step_cubic()'s cubic drives
     static void apply(const StepWeights& w, const Eigen::VectorXcd& z0, const Eigen::VectorXd& coeff,
                       Eigen::VectorXcd& z1);
     // z at time s into the step of f from its start state z0, mode by mode (event location, the
@@ -315,6 +316,7 @@ private:
     std::vector<char> located_;
     Eigen::VectorXd u_, x_, reaction_;                    // drive signals, prescribed motion, record()'s reactions
     Eigen::Matrix<double, 4, Eigen::Dynamic> cubic_;      // step_cubic(): monomial coefficients per drive
+    double cubic_t0_ = 0.0, cubic_h_ = 1.0;               // step_cubic(): its step, sigma = (t - t0) / h
     std::vector<MotionSample> cubic_start_, cubic_end_;   // step_cubic(): motion at the substep ends
     Eigen::VectorXd cubic_data_;                          // propagate_cubic(): (x0, v0, x1, v1) per drive
     // step_cubic()'s gaps at its end, for the next step's start: the caller's clock starts each
