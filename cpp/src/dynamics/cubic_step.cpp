@@ -85,16 +85,22 @@ bool ExactIntegrator::step_clear(double h) {
     return true;
 }
 
-// z1 = e^{lambda h} z_ + constant + data . (x_a, v_a, x_b, v_b) per drive: the data part as one
-// real product on data's interleaved (re, im) rows (a drive at rest at zero adds zeros).
+// z1 = e^{lambda h} z_ + constant + data . (x_a, v_a, x_b, v_b) per drive: the data part as real
+// products on data's interleaved (re, im) rows, drive by drive (a drive at rest at zero adds
+// nothing: a seat held fixed).
 void ExactIntegrator::propagate_cubic(const CubicWeights& w, const std::vector<MotionSample>& a,
                                       const std::vector<MotionSample>& b, Eigen::VectorXcd& z1) {
     z1.resize(z_.size());
     z1 = w.decay.cwiseProduct(z_) + w.constant;
     Eigen::VectorXd& u = cubic_data_;
     u.resize(4 * nd_);
-    for (int d = 0; d < nd_; ++d) u.segment<4>(4 * d) << a[d].value, a[d].velocity, b[d].value, b[d].velocity;
-    small::gemv_add(as_real_rows(w.data), u.data(), reinterpret_cast<double*>(z1.data()));
+    const Eigen::Map<const Eigen::MatrixXd> data = as_real_rows(w.data);
+    double* out = reinterpret_cast<double*>(z1.data());
+    for (int d = 0; d < nd_; ++d) {
+        u.segment<4>(4 * d) << a[d].value, a[d].velocity, b[d].value, b[d].velocity;
+        if (a[d].value != 0.0 || a[d].velocity != 0.0 || b[d].value != 0.0 || b[d].velocity != 0.0)
+            small::gemv_add(data.middleCols(4 * d, 4), u.data() + 4 * d, out);
+    }
 }
 
 void ExactIntegrator::step_cubic(double t0, double h, const Eigen::VectorXd& x0, const Eigen::VectorXd& v0,
