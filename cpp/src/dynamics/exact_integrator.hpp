@@ -203,6 +203,7 @@ private:
     long free_steps_ = 0;
     void prepare_free_steps(ContactState& cs, double h) const;  // the ContactState::free_* data for steps h
     Eigen::VectorXd free_u_abs_, free_signal_, free_abs_, free_w_, free_dynamic_;
+    Eigen::ArrayXd free_need_, free_low_;
     // Per contact, its distance from zero at the current start (z_, gaps_start_) less its
     // excursion bound from dev and dev_drive and a round-off margin: > 0 when it provably stays
     // on its side.

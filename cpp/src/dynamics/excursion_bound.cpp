@@ -23,12 +23,32 @@ __attribute__((always_inline)) inline void bound(long K, const double* z0, const
     }
 }
 
+__attribute__((always_inline)) inline void rest(long K, const double* z0, const double* f, const double* g0,
+                                                const double* il, const double* rate, const double* il_abs, double* W) {
+    for (long j = 0; j < K; ++j) {
+        const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
+        const double wr = z0[2 * j] + fr * il[2 * j] - fi * il[2 * j + 1];
+        const double wi = z0[2 * j + 1] + fr * il[2 * j + 1] + fi * il[2 * j];
+        W[j] = std::sqrt(wr * wr + wi * wi) + rate[j] * il_abs[j];
+    }
+}
+
+void rest_portable(long K, const double* z0, const double* f, const double* g0, const double* il, const double* rate,
+                   const double* il_abs, double* W) {
+    rest(K, z0, f, g0, il, rate, il_abs, W);
+}
+
 void bound_portable(long K, const double* z0, const double* f, const double* g0, const double* il, const double* speed,
                     const double* v, double h, const double* ref, double* dev) {
     bound(K, z0, f, g0, il, speed, v, h, ref, dev);
 }
 
 #if COILSPRING_HAVE_VECTOR_VARIANTS
+__attribute__((target("avx2,fma"))) void rest_avx2(long K, const double* z0, const double* f, const double* g0,
+                                                    const double* il, const double* rate, const double* il_abs, double* W) {
+    rest(K, z0, f, g0, il, rate, il_abs, W);
+}
+
 __attribute__((target("avx2,fma"))) void bound_avx2(long K, const double* z0, const double* f, const double* g0,
                                                      const double* il, const double* speed, const double* v, double h,
                                                      const double* ref, double* dev) {
@@ -45,6 +65,14 @@ void excursion_bound(long K, const double* z0, const double* f, const double* g0
         return bound_avx2(K, z0, f, g0, il, speed, v, h, ref, dev);
 #endif
     bound_portable(K, z0, f, g0, il, speed, v, h, ref, dev);
+}
+
+void dynamic_rest_bound(long K, const double* z0, const double* f, const double* g0, const double* il,
+                        const double* rate, const double* il_abs, double* W) {
+#if COILSPRING_HAVE_VECTOR_VARIANTS
+    if (supernodal::avx2_variants()) return rest_avx2(K, z0, f, g0, il, rate, il_abs, W);
+#endif
+    rest_portable(K, z0, f, g0, il, rate, il_abs, W);
 }
 
 }  // namespace coilspring::detail

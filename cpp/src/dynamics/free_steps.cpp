@@ -18,6 +18,7 @@
 
 #include "dynamics/cubic_minimum.hpp"
 #include "dynamics/exact_integrator.hpp"
+#include "dynamics/excursion_bound.hpp"
 #include "linalg/small_gemv.hpp"
 
 namespace coilspring::detail {
@@ -63,6 +64,12 @@ void ExactIntegrator::prepare_free_steps(ContactState& cs, double h) const {
         for (int k = 0; k < 4; ++k) cs.free_signal_map.col(4 * d + k).segment(2 * K + k * nc_, nc_) += ap_shape_.col(d);
         cs.free_abs_map.col(4 * d).tail(nc_) += ap_abs_.col(d);
     }
+    // Signed to each contact's side in this state (a closed contact stays closed while Q < 0).
+    for (int c = 0; c < nc_; ++c)
+        if (active_[c]) {
+            for (int k = 0; k < 4; ++k) cs.free_signal_map.row(2 * K + k * nc_ + c) *= -1.0;
+            cs.static_gap0(c) = -cs.static_gap0(c);
+        }
     cs.free_h = h;
 }
 
@@ -95,34 +102,23 @@ bool ExactIntegrator::free_step(double h) {
     // W_j = |w_j(0)| + h max|f_j'| / |lambda_j|, w(0) = z(0) + f(0) / lambda.
     free_w_.resize(K);
     const double* f = free_signal_.data();
-    const double* g0 = reinterpret_cast<const double*>(cs.g0.data());
-    const double* il = reinterpret_cast<const double*>(cs.inv_lambda.data());
-    const double* z = reinterpret_cast<const double*>(z_.data());
-    const double* rate = free_abs_.data();
-    const double* il_abs = cs.inv_lambda_abs.data();
-    double* W = free_w_.data();
-    for (Eigen::Index j = 0; j < K; ++j) {
-        const double fr = f[2 * j] + g0[2 * j], fi = f[2 * j + 1] + g0[2 * j + 1];
-        const double wr = z[2 * j] + fr * il[2 * j] - fi * il[2 * j + 1];
-        const double wi = z[2 * j + 1] + fr * il[2 * j + 1] + fi * il[2 * j];
-        W[j] = std::sqrt(wr * wr + wi * wi) + rate[j] * il_abs[j];
-    }
+    dynamic_rest_bound(K, reinterpret_cast<const double*>(z_.data()), f, reinterpret_cast<const double*>(cs.g0.data()),
+                       reinterpret_cast<const double*>(cs.inv_lambda.data()), free_abs_.data(), cs.inv_lambda_abs.data(),
+                       free_w_.data());
     free_dynamic_.resize(nc_);
-    small::gemv(cs.gap_abs, W, free_dynamic_.data());
+    small::gemv(cs.gap_abs, free_w_.data(), free_dynamic_.data());
     // Free when, on each contact's side, min Q - the dynamic bound exceeds the round-off margin
-    // of Q's terms: first the cheap lower bound of the cubic (sigma^k in [0, 1]), its exact
-    // minimum only where that fails.
-    const double* q = f + 2 * K;
-    const double* size = free_abs_.data() + K;
-    for (int c = 0; c < nc_; ++c) {
-        const double sign = active_[c] ? -1.0 : 1.0;
-        const double q0 = sign * (q[c] + cs.static_gap0(c)), q1 = sign * q[nc_ + c], q2 = sign * q[2 * nc_ + c],
-                     q3 = sign * q[3 * nc_ + c];
-        const double dynamic = free_dynamic_(c);
-        const double need = dynamic + 1e-9 * (size[c] + cs.static_gap0_abs(c) + dynamic);
-        if (q0 + std::min(0.0, q1) + std::min(0.0, q2) + std::min(0.0, q3) > need) continue;
-        if (!(cubic_minimum(q0, q1, q2, q3) > need)) return false;
-    }
+    // of Q's terms: first the cheap lower bound of the cubic (sigma^k in [0, 1]) for all
+    // contacts at once, its exact minimum only where that fails.
+    const Eigen::Map<const Eigen::ArrayXd> q0(f + 2 * K, nc_), q1(f + 2 * K + nc_, nc_), q2(f + 2 * K + 2 * nc_, nc_),
+        q3(f + 2 * K + 3 * nc_, nc_), size(free_abs_.data() + K, nc_);
+    const Eigen::ArrayXd& dynamic = free_dynamic_.array();
+    free_need_ = dynamic + 1e-9 * (size + cs.static_gap0_abs.array() + dynamic);
+    free_low_ = q0 + cs.static_gap0.array() + q1.min(0.0) + q2.min(0.0) + q3.min(0.0);
+    if ((free_low_ > free_need_).all()) return true;
+    for (int c = 0; c < nc_; ++c)
+        if (!(free_low_(c) > free_need_(c)) && !(cubic_minimum(q0(c) + cs.static_gap0(c), q1(c), q2(c), q3(c)) > free_need_(c)))
+            return false;
     return true;
 }
 

@@ -69,8 +69,9 @@ struct ContactState {
     std::vector<Eigen::Index> static_modes;  // the modes with lambda = 0
     // The free steps' bound (free_steps.cpp), for caller's steps of length free_h: contact c's
     // gap with every mode at its quasi-static point z = -f / lambda is static_gap0(c) plus a
-    // linear function of the drives (free_signal_map); |gap0| + |static_gap0| for the
-    // round-off margin, 1 / |lambda|. Filled on first use (ExactIntegrator::prepare_free_steps).
+    // linear function of the drives (free_signal_map), both signed to the contact's side in this
+    // state; |gap0| + |static_gap0| for the round-off margin, 1 / |lambda|. Filled on first use
+    // (ExactIntegrator::prepare_free_steps).
     double free_h = 0.0;
     Eigen::MatrixXd free_signal_map, free_abs_map;
     Eigen::VectorXd static_gap0, static_gap0_abs, inv_lambda_abs;
