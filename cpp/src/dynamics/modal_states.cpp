@@ -30,6 +30,7 @@ constexpr double kInvariance = 1e-9;
 // may depart from V^-1 V = I (a mode found twice departs by order 1).
 constexpr double kResidual = 1e-14;
 constexpr double kBiorthogonality = 1e-6;
+constexpr double kSeparation = 1e-4;
 
 // A B for real matrices through the small-product kernel (small_gemv.hpp).
 Eigen::MatrixXd times(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B) {
@@ -154,6 +155,20 @@ bool biorthogonal(const Eigen::MatrixXcd& Vinv, const Eigen::MatrixXcd& V) {
     const double other = ((rr + ii).cwiseAbs() + (ir - ri).cwiseAbs()).maxCoeff();
     return same <= kBiorthogonality && other <= kBiorthogonality;
 }
+
+// Every pair of the n kept eigenvalues apart by kSeparation of the larger: with each mode's
+// residual at kResidual (underdamped_modes), they are n distinct eigenpairs, none found twice,
+// and V^-1 V = I holds to about kResidual / kSeparation, far inside kBiorthogonality: the
+// product check is needed only for close pairs (mirror-image contacts).
+bool well_separated(const Eigen::VectorXcd& lambda) {
+    const Eigen::Index K = lambda.size();
+    for (Eigen::Index j = 0; j < K; ++j)
+        for (Eigen::Index k = j + 1; k < K; ++k) {
+            const double larger = std::max(std::norm(lambda(j)), std::norm(lambda(k)));
+            if (!(std::norm(lambda(j) - lambda(k)) > kSeparation * kSeparation * larger)) return false;
+        }
+    return true;
+}
 }  // namespace
 
 bool ModalSystem::undamped_path(const std::vector<char>& active, Modes& modes) const {
@@ -179,7 +194,7 @@ bool ModalSystem::undamped_path(const std::vector<char>& active, Modes& modes) c
     modes.weight.assign(n, 2.0);
     modes.Vinv = l1_orthogonal_rows(X_re, X_im, Y_re, Y_im);
     modes.states = 2 * n;
-    return biorthogonal(modes.Vinv, modes.V);
+    return well_separated(modes.lambda) || biorthogonal(modes.Vinv, modes.V);
 }
 
 void ModalSystem::dense_path(const Eigen::MatrixXd& H, const ReachableSubspace* reach, double w, Modes& modes) const {
