@@ -16,7 +16,10 @@ and the FMU driven by fmpy's Python loop (simulate_fmu; bounded by fmpy, reporte
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_fmu.py [--quick]
 
 --quick: the coarse solid mesh and 5 s of sweep (a smoke run, not the figures).
-Real-time factors are simulated time / CPU time of one thread (wall time in brackets).
+Real-time factors are simulated time / CPU time of one thread (wall time in brackets). The
+contact cases are cold runs, each in a fresh driver process, so that each pays for building its
+contact states; the installed case takes the best of 3 such runs (this shared machine's noise only
+ever adds time), the to-solid case (minutes) one.
 """
 import os
 
@@ -57,10 +60,15 @@ def compile_driver(tmp):
     return exe
 
 
-def capi_run(exe, path, duration, amplitude, preload, repeat=3):
-    out = subprocess.run([str(exe), str(path), str(FS), str(duration), repr(amplitude), repr(preload), str(repeat)],
-                         check=True, capture_output=True, text=True).stdout.split()
-    return float(out[0]), float(out[1]), int(out[4])
+def capi_run(exe, path, duration, amplitude, preload, repeat=3, processes=1):
+    """Best CPU and wall time of `repeat` runs in one driver process, best over `processes`
+    processes (a fresh process per run keeps each run cold: it builds its contact states)."""
+    best = (np.inf, np.inf, 0)
+    for _ in range(processes):
+        out = subprocess.run([str(exe), str(path), str(FS), str(duration), repr(amplitude), repr(preload), str(repeat)],
+                             check=True, capture_output=True, text=True).stdout.split()
+        best = min(best, (float(out[0]), float(out[1]), int(out[4])))
+    return best
 
 
 def python_run(simulate, repeat=2):
@@ -106,28 +114,31 @@ def main():
         exe = compile_driver(tmp)
         cases = []
         plain = cs.ChainModel(spec, n_masses=20, contact=False)
-        cases.append(("chain N=20 without contact", plain, ReducedModelFile.from_chain(plain), 0.0, 1e-3, 2000, True))
+        cases.append(("chain N=20 without contact", plain, ReducedModelFile.from_chain(plain), 0.0, 1e-3, 2000, True, 1))
         chain = cs.ChainModel(spec, n_masses=20, contact=True)
         rm = ReducedModelFile.from_chain(chain)
         cases.append(("chain N=20 with contact, installed (0.6 + 0.005 travel)", chain, rm, 0.6 * travel,
-                      0.005 * travel, 500, False))
+                      0.005 * travel, 500, False, 3))
         if not args.skip_to_solid:
             cases.append(("chain N=20 with contact, to solid (0.8 + 0.25 travel)", chain, rm, 0.8 * travel,
-                          0.25 * travel, 500, False))
+                          0.25 * travel, 500, False, 1))
         mesh = "coarse" if args.quick else "default"
         solid = cs.SolidModel(spec, mesh=mesh)
         points = [StressPoint(1.2, 0.0, "end_coil_inner"), StressPoint(0.5 * spec.total_coils, 0.0, "mid_inner"),
                   StressPoint(0.5 * spec.total_coils, np.pi, "mid_outer")]
         flex = cs.FlexibleModel(solid, fmax=0.0, mode_count=24, points=points)
         cases.append((f"flexible {mesh} mesh, 24 modes, 3 points", flex, ReducedModelFile.from_flexible(flex), 0.0,
-                      1e-3, 500, True))
+                      1e-3, 500, True, 1))
         print(f"Force element through the C ABI at {FS:g} Hz communication, {duration:g} s sweep 1-200 Hz "
               "(one thread); the same model's Python simulate() in the same run")
-        for label, model, rm, preload, amp, target, through_fmpy in cases:
+        for label, model, rm, preload, amp, target, through_fmpy, processes in cases:
             path = rm.write(Path(tmp) / "model.csrm")
-            slow = bool(rm.contacts)   # the contact cases: one run each (the best of 3 otherwise)
-            cpu, wall, events = capi_run(exe, path, duration, amp, preload, repeat=1 if slow else 3)
-            print(f"{label}:" + (f" {events} contact events" if rm.contacts else ""))
+            # The contact cases run cold: one run per process (the best of `processes`), so that
+            # each pays its contact states' builds; the others the best of 3 in one process.
+            slow = bool(rm.contacts)
+            cpu, wall, events = capi_run(exe, path, duration, amp, preload, repeat=1 if slow else 3, processes=processes)
+            runs = f", best of {processes} cold runs" if processes > 1 else ""
+            print(f"{label}:" + (f" {events} contact events{runs}" if rm.contacts else ""))
             r_capi = line("C ABI stepping", duration, cpu, wall, target)
             sweep = LinearSweep(amp, 1.0, 200.0, duration, preload=-preload, fade_in=0.1)
             pc, pw = python_run(lambda: model.simulate(sweep, sample_rate=FS), repeat=1 if slow else 2)

@@ -460,7 +460,11 @@ CubicWeights ModalSystem::cubic_weights(const ContactState& cs, double h) const 
     CubicWeights out;
     out.decay = w.decay;
     out.constant = w.constant;
-    out.data = w.forcing * T.cast<cplx>();
+    // forcing (complex) x T (real) as one real product on forcing's interleaved (re, im) rows
+    const Eigen::Index K = w.forcing.rows();
+    out.data.resize(K, T.cols());
+    small::gemm(Eigen::Map<Eigen::MatrixXd>(reinterpret_cast<double*>(out.data.data()), 2 * K, T.cols()),
+                Eigen::Map<const Eigen::MatrixXd>(reinterpret_cast<const double*>(w.forcing.data()), 2 * K, w.forcing.cols()), T);
     return out;
 }
 
