@@ -249,11 +249,19 @@ const char* kernel_isa_name(KernelIsa isa) {
     return "portable";
 }
 
-KernelIsa kernel_isa() { return selected_isa().load(); }
+namespace isa_cache {
+std::atomic<int> chosen{-1};
+KernelIsa choose() {
+    const KernelIsa isa = selected_isa().load();
+    chosen.store(static_cast<int>(isa), std::memory_order_relaxed);
+    return isa;
+}
+}  // namespace isa_cache
 
 bool select_kernel_isa(KernelIsa isa) {
     if (!cpu_has(isa)) return false;
     selected_isa().store(isa);
+    isa_cache::chosen.store(static_cast<int>(isa), std::memory_order_relaxed);
     return true;
 }
 

@@ -10,6 +10,8 @@
 // one register. Measured on the paper spring's mesh (a) (4.4M entries per domain, both domains
 // at once): 12-15 ms per 8-vector solve against 17-20 ms with cholmod_solve2, which is close
 // to the memory bandwidth (each solve reads the factors twice, 140 MB at about 11 GB/s).
+#include <atomic>
+
 #include <cholmod.h>
 
 // Whether AVX2 / AVX-512 variants can be compiled next to the baseline x86-64 the library is
@@ -32,7 +34,16 @@ constexpr int kWidth = 8;
 // for bit; tests run both.
 enum class KernelIsa { portable, avx2, avx512 };
 const char* kernel_isa_name(KernelIsa isa);
-KernelIsa kernel_isa();
+namespace isa_cache {
+// kernel_isa()'s choice once made (-1 before): read on every small product, so without the
+// function-local static's guard.
+extern std::atomic<int> chosen;
+KernelIsa choose();  // the first use: the CPU's best or COILSPRING_KERNELS
+}  // namespace isa_cache
+inline KernelIsa kernel_isa() {
+    const int chosen = isa_cache::chosen.load(std::memory_order_relaxed);
+    return chosen >= 0 ? static_cast<KernelIsa>(chosen) : isa_cache::choose();
+}
 // Switches the kernels for later solves (tests); false, and no change, when the CPU lacks it.
 bool select_kernel_isa(KernelIsa isa);
 // True when the small loops with only an AVX2 + FMA variant besides the baseline take it.
