@@ -112,7 +112,7 @@ bool ExactIntegrator::free_step(double h) {
     // contacts at once, its exact minimum only where that fails.
     const Eigen::Map<const Eigen::ArrayXd> q0(f + 2 * K, nc_), q1(f + 2 * K + nc_, nc_), q2(f + 2 * K + 2 * nc_, nc_),
         q3(f + 2 * K + 3 * nc_, nc_), size(free_abs_.data() + K, nc_);
-    const Eigen::ArrayXd& dynamic = free_dynamic_.array();
+    const auto dynamic = free_dynamic_.array();
     free_need_ = dynamic + 1e-9 * (size + cs.static_gap0_abs.array() + dynamic);
     free_low_ = q0 + cs.static_gap0.array() + q1.min(0.0) + q2.min(0.0) + q3.min(0.0);
     if ((free_low_ > free_need_).all()) return true;
