@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
+#include <tuple>
+#include <utility>
 
 #include "coilspring/dynamics/dynamics.hpp"
 #include "coilspring/dynamics/hermite_stepper.hpp"
