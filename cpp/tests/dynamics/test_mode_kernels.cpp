@@ -1,5 +1,6 @@
 // The exact integrator's per-mode loops with a baseline and an AVX2 + FMA variant
-// (phi_combination in phi_functions.hpp, excursion_bound.hpp) against their definitions written
+// (phi_combination in phi_functions.hpp, excursion_bound and dynamic_rest_bound in
+// excursion_bound.hpp) against their definitions written
 // with std::complex, in every variant the CPU has, on mode counts that reach the loops' chunks
 // and vector remainders.
 #include <catch2/catch.hpp>
@@ -86,6 +87,36 @@ TEST_CASE("excursion_bound equals its definition written with std::complex", "[e
                 const double expected = std::max(before[j], bound);
                 INFO("K " << K << ", mode " << j);
                 CHECK(std::abs(dev[j] - expected) <= 16.0 * kEps * expected);
+            }
+        }
+    }
+    supernodal::select_kernel_isa(initial);
+}
+
+TEST_CASE("dynamic_rest_bound equals its definition written with std::complex", "[exact]") {
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const KernelIsa initial = supernodal::kernel_isa();
+    for (KernelIsa isa : {KernelIsa::portable, KernelIsa::avx2}) {
+        if (!supernodal::select_kernel_isa(isa)) continue;
+        INFO("kernels " << supernodal::kernel_isa_name(isa));
+        for (long K : {1L, 3L, 18L, 37L}) {
+            std::vector<cplx> z0(K), f(K), g0(K), il(K);
+            std::vector<double> rate(K), il_abs(K), W(K, std::nan(""));
+            for (auto* x : {&z0, &f, &g0, &il})
+                for (auto& c : *x) c = cplx(u(rng), u(rng));
+            for (long j = 0; j < K; ++j) rate[j] = std::abs(u(rng)), il_abs[j] = std::abs(il[j]);
+            const auto reals = [](const std::vector<cplx>& x) { return reinterpret_cast<const double*>(x.data()); };
+            coilspring::detail::dynamic_rest_bound(K, reals(z0), reals(f), reals(g0), reals(il), rate.data(),
+                                                   il_abs.data(), W.data());
+            for (long j = 0; j < K; ++j) {
+                const double expected = std::abs(z0[j] + (f[j] + g0[j]) * il[j]) + rate[j] * il_abs[j];
+                // Two sums, a complex product and a modulus, in another order (and with or without
+                // FMA): a few round-offs of each term, 16 eps of their sum of magnitudes.
+                const double size = std::abs(z0[j]) + (std::abs(f[j]) + std::abs(g0[j])) * std::abs(il[j]) +
+                                    rate[j] * il_abs[j];
+                INFO("K " << K << ", mode " << j);
+                CHECK(std::abs(W[j] - expected) <= 16.0 * kEps * size);
             }
         }
     }
