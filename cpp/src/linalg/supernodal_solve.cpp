@@ -222,14 +222,9 @@ KernelIsa initial_isa() {
     throw InvalidParameter("COILSPRING_KERNELS", std::string("must be auto, portable, avx2 or avx512, got '") + asked + "'");
 }
 
-std::atomic<KernelIsa>& selected_isa() {
-    static std::atomic<KernelIsa> isa{initial_isa()};
-    return isa;
-}
-
 const KernelSet& kernels() {
 #if COILSPRING_HAVE_VECTOR_VARIANTS
-    switch (selected_isa().load(std::memory_order_relaxed)) {
+    switch (kernel_isa()) {
         case KernelIsa::avx512: return kernels_avx512;
         case KernelIsa::avx2: return kernels_avx2;
         case KernelIsa::portable: break;
@@ -252,15 +247,18 @@ const char* kernel_isa_name(KernelIsa isa) {
 namespace isa_cache {
 std::atomic<int> chosen{-1};
 KernelIsa choose() {
-    const KernelIsa isa = selected_isa().load();
-    chosen.store(static_cast<int>(isa), std::memory_order_relaxed);
-    return isa;
+    // The first choice, once (a bad COILSPRING_KERNELS throws here, and again on the next use);
+    // a choice made already by select_kernel_isa() stays.
+    static const KernelIsa initial = initial_isa();
+    int none = -1;
+    chosen.compare_exchange_strong(none, static_cast<int>(initial), std::memory_order_relaxed);
+    return static_cast<KernelIsa>(chosen.load(std::memory_order_relaxed));
 }
 }  // namespace isa_cache
 
 bool select_kernel_isa(KernelIsa isa) {
     if (!cpu_has(isa)) return false;
-    selected_isa().store(isa);
+    isa_cache::choose();  // COILSPRING_KERNELS is checked on first use, whichever call that is
     isa_cache::chosen.store(static_cast<int>(isa), std::memory_order_relaxed);
     return true;
 }

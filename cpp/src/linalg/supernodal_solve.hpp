@@ -35,8 +35,8 @@ constexpr int kWidth = 8;
 enum class KernelIsa { portable, avx2, avx512 };
 const char* kernel_isa_name(KernelIsa isa);
 namespace isa_cache {
-// kernel_isa()'s choice once made (-1 before): read on every small product, so without the
-// function-local static's guard.
+// The kernels' instruction set once chosen (-1 before): read on every small product, so a plain
+// atomic without a function-local static's guard.
 extern std::atomic<int> chosen;
 KernelIsa choose();  // the first use: the CPU's best or COILSPRING_KERNELS
 }  // namespace isa_cache
