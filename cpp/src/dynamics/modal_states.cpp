@@ -38,14 +38,6 @@ Eigen::MatrixXd times(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
     small::gemm(out, A, B);
     return out;
 }
-
-// A X for real A and complex X by two real products (a cast complex A would be multiplied as complex).
-Eigen::MatrixXcd real_times(const Eigen::MatrixXd& A, const Eigen::MatrixXcd& X) {
-    Eigen::MatrixXcd out(A.rows(), X.cols());
-    out.real() = times(A, X.real());
-    out.imag() = times(A, X.imag());
-    return out;
-}
 }  // namespace
 
 ModalSystem::ModalSystem(const PartitionedSystem& system, const std::vector<Drive>& drives,
