@@ -20,16 +20,26 @@ using cplx = std::complex<double>;
 
 namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// body() once per loop variant the CPU has (the baseline, AVX2 + FMA); then back to the kernels
+// the test started with.
+template <class Body>
+void in_every_variant(Body body) {
+    const KernelIsa initial = supernodal::kernel_isa();
+    for (KernelIsa isa : {KernelIsa::portable, KernelIsa::avx2}) {
+        if (!supernodal::select_kernel_isa(isa)) continue;
+        INFO("kernels " << supernodal::kernel_isa_name(isa));
+        body();
+    }
+    supernodal::select_kernel_isa(initial);
 }
+}  // namespace
 
 TEST_CASE("phi_combination equals its sum written with std::complex", "[exact]") {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const KernelIsa initial = supernodal::kernel_isa();
     constexpr int nodes = 6;
-    for (KernelIsa isa : {KernelIsa::portable, KernelIsa::avx2}) {
-        if (!supernodal::select_kernel_isa(isa)) continue;
-        INFO("kernels " << supernodal::kernel_isa_name(isa));
+    in_every_variant([&] {
         for (long K : {1L, 3L, 18L, 33L, 70L}) {
             std::vector<double> re((nodes + 1) * K), im((nodes + 1) * K), scale(nodes);
             std::vector<cplx> z0(K), g0(K), m(K * nodes), z(K, cplx(std::nan(""), 0.0));
@@ -55,17 +65,13 @@ TEST_CASE("phi_combination equals its sum written with std::complex", "[exact]")
                 CHECK(std::abs(z[j] - expected) <= 8.0 * (nodes + 3) * kEps * size);
             }
         }
-    }
-    supernodal::select_kernel_isa(initial);
+    });
 }
 
 TEST_CASE("excursion_bound equals its definition written with std::complex", "[exact]") {
     std::mt19937 rng(13);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const KernelIsa initial = supernodal::kernel_isa();
-    for (KernelIsa isa : {KernelIsa::portable, KernelIsa::avx2}) {
-        if (!supernodal::select_kernel_isa(isa)) continue;
-        INFO("kernels " << supernodal::kernel_isa_name(isa));
+    in_every_variant([&] {
         for (long K : {1L, 3L, 18L, 37L}) {
             std::vector<cplx> z0(K), f(K), g0(K), il(K), ref(K);
             std::vector<double> speed(K), v(K), dev(K), before(K);
@@ -89,17 +95,13 @@ TEST_CASE("excursion_bound equals its definition written with std::complex", "[e
                 CHECK(std::abs(dev[j] - expected) <= 16.0 * kEps * expected);
             }
         }
-    }
-    supernodal::select_kernel_isa(initial);
+    });
 }
 
 TEST_CASE("dynamic_rest_bound equals its definition written with std::complex", "[exact]") {
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const KernelIsa initial = supernodal::kernel_isa();
-    for (KernelIsa isa : {KernelIsa::portable, KernelIsa::avx2}) {
-        if (!supernodal::select_kernel_isa(isa)) continue;
-        INFO("kernels " << supernodal::kernel_isa_name(isa));
+    in_every_variant([&] {
         for (long K : {1L, 3L, 18L, 37L}) {
             std::vector<cplx> z0(K), f(K), g0(K), il(K);
             std::vector<double> rate(K), il_abs(K), W(K, std::nan(""));
@@ -119,6 +121,5 @@ TEST_CASE("dynamic_rest_bound equals its definition written with std::complex", 
                 CHECK(std::abs(W[j] - expected) <= 16.0 * kEps * size);
             }
         }
-    }
-    supernodal::select_kernel_isa(initial);
+    });
 }
