@@ -25,9 +25,10 @@ catch_discover_tests(coilspring_tests PROPERTIES ENVIRONMENT "MALLOC_ARENA_MAX=1
 
 # The solver tests once more with the portable solve kernels forced (COILSPRING_KERNELS,
 # cpp/src/linalg/supernodal_solve.hpp), so that both kernel paths run on every machine; the
-# dynamics tests too, whose small matrix-vector products follow the same choice (small_gemv.hpp).
+# dynamics tests too, whose small matrix-vector products follow the same choice (small_gemv.hpp),
+# and the force element's free steps (their bound's loop has both variants).
 add_test(NAME solver_tests_with_portable_kernels
-  COMMAND coilspring_tests "[sparse],[block-lanczos],[solid],[flexible],[craig-bampton],[modal-stress],[dynamics],[exact]")
+  COMMAND coilspring_tests "[sparse],[block-lanczos],[solid],[flexible],[craig-bampton],[modal-stress],[dynamics],[exact],[free-steps]")
 set_tests_properties(solver_tests_with_portable_kernels PROPERTIES ENVIRONMENT COILSPRING_KERNELS=portable)
 
 add_test(NAME solver_tests_print_no_cholmod_warnings

@@ -47,7 +47,7 @@ Run step_through(const ChainModel& chain, const SampledExcitation& top, const Ei
 }
 }  // namespace
 
-TEST_CASE("element: free steps through the surge resonance equal simulate() and the checked steps", "[force_element]") {
+TEST_CASE("element: free steps through the surge resonance equal simulate() and the checked steps", "[force_element][free-steps]") {
     ChainOptions o;
     o.contact = true;
     const ChainModel chain(paper_spring(), o);
