@@ -3,6 +3,7 @@
 // gaps stay open). Stepped with free steps, without them, and by simulate() on the same motion.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <tuple>
 #include <utility>
@@ -111,9 +112,14 @@ TEST_CASE("the minimum of a cubic over [0, 1] against dense sampling", "[force_e
         }
         const double found = detail::cubic_minimum(q[0], q[1], q[2], q[3]);
         INFO("trial " << trial << ": " << q[0] << " " << q[1] << " " << q[2] << " " << q[3]);
-        // No sample lies below the minimum (to rounding), and the minimum lies within one
-        // sample spacing's change of the lowest sample.
-        CHECK(found <= sampled + 1e-15);
-        CHECK(found >= sampled - slope / samples - 1e-15);
+        // Rounding: each Horner evaluation (here and inside cubic_minimum, at x in [0, 1]) is off
+        // by at most 6 eps of sum |q|, and the interior point's own rounding moves its value by
+        // less than that again: 16 eps of sum |q| covers both sides.
+        const double rounding = 16.0 * std::numeric_limits<double>::epsilon() *
+                                (std::abs(q[0]) + std::abs(q[1]) + std::abs(q[2]) + std::abs(q[3]));
+        // No sample lies below the minimum, and the minimum lies within one sample spacing's
+        // change of the lowest sample.
+        CHECK(found <= sampled + rounding);
+        CHECK(found >= sampled - slope / samples - rounding);
     }
 }
